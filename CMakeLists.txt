@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.18)
+project(SkinMesh VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the mesher and the benchmarks are meaningless at -O0.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(SKINMESH_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SKINMESH_WERROR "Treat warnings in SkinMesh's own code as errors" OFF)
+
+# Warnings apply to our targets only; third-party headers are included as SYSTEM.
+add_library(skinmesh_warnings INTERFACE)
+target_compile_options(skinmesh_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local)
+if(SKINMESH_WERROR)
+  target_compile_options(skinmesh_warnings INTERFACE -Werror)
+endif()
+
+find_package(CGAL REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(ZLIB REQUIRED)
+find_package(CLI11 CONFIG QUIET)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(TBB QUIET)
+
+set(SKINMESH_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
+    "Folder with the shared molecules (data/molecules) used by tests and benchmarks")
+
+add_subdirectory(io)
+add_subdirectory(surface)
+add_subdirectory(volume)
+add_subdirectory(apps)
+
+if(SKINMESH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs the Debian packages SkinMesh builds and tests with. Idempotent and non-interactive:
+# packages already present are skipped, so a second run costs a dpkg query and nothing else.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config
+  libcgal-dev libgmp-dev libmpfr-dev libboost-dev
+  libtet1.5-dev
+  libeigen3-dev
+  libvtk9-dev
+  libgtest-dev libgmock-dev
+  gemmi-dev zlib1g-dev
+  libcli11-dev
+  nlohmann-json3-dev
+  libbenchmark-dev
+  libtbb-dev
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present" >&2
+  exit 0
+fi
+
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+echo "install-deps: installing ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -1,0 +1,86 @@
+// Point location in the mixed complex: a walk from cell to cell across violated facets.
+// Each facet is the plane aff((1-s) delta_X + s nu_Y) between mu_X and mu_Y, Y = X + v; its
+// normal is the part of (c_v - c_a) orthogonal to lin(delta_X), and it passes through
+// (1-s) z_X + s z_Y. Both cells compute it from the same arguments, so the walk never sees a
+// point on both sides of one facet.
+#include <cmath>
+
+#include "skin_model_impl.hpp"
+
+namespace skinmesh::surface {
+
+FacetPlane SkinModel::Impl::facet_plane(CellId x, CellId y, int v) const {
+  const Vec3 e = centers[v] - centers[verts[x][0]];
+  const Vec3 n = e - par(x, dim(x), e);
+  const double s = params.shrink;
+  const Vec3 p0 = (1.0 - s) * focus[x] + s * focus[y];
+  return {n, n.dot(p0)};
+}
+
+CellId SkinModel::Impl::start_cell(const Vec3& x) const {
+  const cgal::Bare_point p(x.x(), x.y(), x.z());
+  if (rt.dimension() == 3) {
+    const auto c = rt.locate(cgal::Weighted_point(p, 0.0));
+    if (!rt.is_infinite(c)) return c->info();
+  }
+  const auto v = rt.nearest_power_vertex(p);
+  return ball_cell[v->info()];
+}
+
+CellId SkinModel::Impl::walk(const Vec3& x, CellId start) const {
+  // Cross the most violated facet (largest distance beyond it). A walk in a cell complex can in
+  // principle cycle, so after many steps the choice becomes pseudo-random (fixed seed: the walk
+  // stays deterministic), and the best cell seen is returned if nothing converges.
+  CellId cur = start;
+  CellId best = start;
+  double best_violation = HUGE_VAL;
+  std::uint64_t rng = 0x9E3779B97F4A7C15ull;
+  constexpr int kGreedySteps = 200, kMaxSteps = 20000;
+  for (int step = 0; step < kMaxSteps; ++step) {
+    CellId next = -1;
+    double worst = 0.0;
+    int n_violated = 0;
+    CellId pick = -1;
+    std::uint64_t pick_draw = 0;
+    for_each_facet(cur, x, [&](CellId nb, const FacetPlane& p, double side) {
+      const double nn = p.normal.norm();
+      if (nn == 0.0) return;
+      const double d = side * (p.normal.dot(x) - p.offset) / nn;
+      if (d <= 0.0) return;
+      ++n_violated;
+      if (d > worst) {
+        worst = d;
+        next = nb;
+      }
+      rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+      if (pick < 0 || (rng >> 33) > pick_draw) {
+        pick = nb;
+        pick_draw = rng >> 33;
+      }
+    });
+    if (n_violated == 0) return cur;
+    if (worst < best_violation) {
+      best_violation = worst;
+      best = cur;
+    }
+    cur = step < kGreedySteps ? next : pick;
+  }
+  return best;
+}
+
+CellId SkinModel::locate(const Vec3& x, CellId hint) const {
+  const Impl& m = *impl_;
+  const CellId start = (hint >= 0 && hint < m.dim_begin[4]) ? hint : m.start_cell(x);
+  return m.walk(x, start);
+}
+
+bool SkinModel::cell_contains(CellId c, const Vec3& x, double tol) const {
+  bool inside = true;
+  impl_->for_each_facet(c, x, [&](CellId, const FacetPlane& p, double side) {
+    const double nn = p.normal.norm();
+    if (nn > 0.0 && side * (p.normal.dot(x) - p.offset) / nn > tol) inside = false;
+  });
+  return inside;
+}
+
+}  // namespace skinmesh::surface

@@ -1,0 +1,252 @@
+// SkinModel construction (regular triangulation, mixed complex arrays) and the per-cell
+// quadric: value, gradient, principal curvatures and local length scale.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Dense>
+
+#include "skin_model_impl.hpp"
+
+namespace skinmesh::surface {
+
+namespace {
+
+using Key = std::array<int, 4>;
+
+Key sorted_key(std::array<int, 4> k, int n) {
+  std::sort(k.begin(), k.begin() + n);
+  for (int i = n; i < 4; ++i) k[i] = -1;
+  return k;
+}
+
+// Focus z_X (point of aff(delta_X) with equal power to all vertices) and w_X = w_a - |z - c_a|^2.
+// Solved in coordinates relative to the first vertex to avoid cancellation.
+void compute_focus(const std::vector<Vec3>& c, const std::vector<double>& w, const Key& v, int k,
+                   Vec3& z, double& wz, Vec3& axis) {
+  const Vec3& ca = c[v[0]];
+  Vec3 y = Vec3::Zero();
+  axis = Vec3::Zero();
+  if (k == 1) {
+    const Vec3 e = c[v[1]] - ca;
+    const double l2 = e.squaredNorm();
+    const double t = 0.5 + (w[v[0]] - w[v[1]]) / (2.0 * l2);
+    y = t * e;
+    axis = e / std::sqrt(l2);
+  } else if (k == 2) {
+    const Vec3 e1 = c[v[1]] - ca, e2 = c[v[2]] - ca;
+    Eigen::Matrix2d g;
+    g << e1.dot(e1), e1.dot(e2), e1.dot(e2), e2.dot(e2);
+    const Eigen::Vector2d rhs(0.5 * (e1.squaredNorm() + w[v[0]] - w[v[1]]),
+                              0.5 * (e2.squaredNorm() + w[v[0]] - w[v[2]]));
+    const Eigen::Vector2d ab = g.fullPivLu().solve(rhs);
+    y = ab[0] * e1 + ab[1] * e2;
+    axis = e1.cross(e2).normalized();
+  } else if (k == 3) {
+    Eigen::Matrix3d m;
+    Eigen::Vector3d rhs;
+    for (int i = 0; i < 3; ++i) {
+      const Vec3 e = c[v[i + 1]] - ca;
+      m.row(i) = e.transpose();
+      rhs[i] = 0.5 * (e.squaredNorm() + w[v[0]] - w[v[i + 1]]);
+    }
+    y = m.fullPivLu().solve(rhs);
+  }
+  z = ca + y;
+  wz = w[v[0]] - y.squaredNorm();
+}
+
+}  // namespace
+
+SkinModel::SkinModel(const std::vector<Vec3>& centers, const std::vector<double>& atom_radii,
+                     const SkinParameters& params)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  if (!(params.shrink > 0.0 && params.shrink < 1.0))
+    throw std::invalid_argument("shrink factor must satisfy 0 < s < 1, got " + std::to_string(params.shrink));
+  if (!(params.probe >= 0.0) || !std::isfinite(params.probe))
+    throw std::invalid_argument("probe radius must be >= 0, got " + std::to_string(params.probe));
+  if (centers.size() != atom_radii.size())
+    throw std::invalid_argument("centers and radii differ in length");
+  m.params = params;
+  m.c_par = params.shrink / (1.0 - params.shrink);
+
+  m.atom_to_ball.assign(centers.size(), -1);
+  for (std::size_t i = 0; i < centers.size(); ++i) {
+    const double r = atom_radii[i];
+    if (!std::isfinite(r) || r < 0.0 || !centers[i].allFinite())
+      throw std::invalid_argument("atom " + std::to_string(i) + " has a non-finite centre or a negative radius");
+    const double rr = r + params.probe;
+    if (rr <= 0.0) {
+      ++m.dropped;  // radius 0 and probe 0: no ball
+      continue;
+    }
+    m.atom_to_ball[i] = static_cast<int>(m.centers.size());
+    m.centers.push_back(centers[i]);
+    m.weights.push_back(2.0 * rr * rr);  // R = sqrt(2)(r + probe)
+  }
+  const int nb = static_cast<int>(m.centers.size());
+  if (nb == 0) throw std::invalid_argument("no balls: every atom has radius 0 and the probe is 0");
+
+  // Regular triangulation of the weighted centres, balls tagged with their index.
+  std::vector<std::pair<cgal::Weighted_point, int>> pts;
+  pts.reserve(nb);
+  for (int i = 0; i < nb; ++i)
+    pts.emplace_back(cgal::Weighted_point(cgal::Bare_point(m.centers[i].x(), m.centers[i].y(), m.centers[i].z()),
+                                          m.weights[i]), i);
+  m.rt.insert(pts.begin(), pts.end());
+
+  // Enumerate the finite simplices as sorted ball-index keys.
+  std::array<std::vector<Key>, 4> keys;
+  m.ball_cell.assign(nb, -1);
+  for (auto v = m.rt.finite_vertices_begin(); v != m.rt.finite_vertices_end(); ++v)
+    keys[0].push_back({v->info(), -1, -1, -1});
+  const int rtdim = m.rt.dimension();
+  if (rtdim >= 1)
+    for (auto e = m.rt.finite_edges_begin(); e != m.rt.finite_edges_end(); ++e)
+      keys[1].push_back(sorted_key({e->first->vertex(e->second)->info(), e->first->vertex(e->third)->info(), -1, -1}, 2));
+  if (rtdim >= 2)
+    for (auto f = m.rt.finite_facets_begin(); f != m.rt.finite_facets_end(); ++f) {
+      Key k{-1, -1, -1, -1};
+      int n = 0;
+      for (int i = 0; i < 4; ++i)
+        if (i != f->second && (rtdim == 3 || i < 3)) k[n++] = f->first->vertex(i)->info();
+      keys[2].push_back(sorted_key(k, 3));
+    }
+  if (rtdim == 3)
+    for (auto c = m.rt.finite_cells_begin(); c != m.rt.finite_cells_end(); ++c)
+      keys[3].push_back(sorted_key({c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info()}, 4));
+  for (auto& ks : keys) std::sort(ks.begin(), ks.end());
+
+  m.dim_begin[0] = 0;
+  for (int k = 0; k < 4; ++k) m.dim_begin[k + 1] = m.dim_begin[k] + static_cast<CellId>(keys[k].size());
+  const CellId n = m.dim_begin[4];
+  m.verts.resize(n);
+  m.focus.resize(n);
+  m.weight.resize(n);
+  m.axis.resize(n);
+  m.down.assign(n, {-1, -1, -1, -1});
+  for (int k = 0; k < 4; ++k)
+    for (std::size_t i = 0; i < keys[k].size(); ++i) {
+      const CellId c = m.dim_begin[k] + static_cast<CellId>(i);
+      m.verts[c] = keys[k][i];
+      compute_focus(m.centers, m.weights, keys[k][i], k, m.focus[c], m.weight[c], m.axis[c]);
+    }
+  for (CellId c = 0; c < m.dim_begin[1]; ++c) m.ball_cell[m.verts[c][0]] = c;
+  m.hidden = static_cast<std::size_t>(nb) - keys[0].size();
+
+  auto find = [&](int k, const Key& key) -> CellId {
+    auto it = std::lower_bound(keys[k].begin(), keys[k].end(), key);
+    return m.dim_begin[k] + static_cast<CellId>(it - keys[k].begin());
+  };
+  // Faces (down) and cofaces (up, CSR) from each simplex's sub-keys.
+  std::vector<int> up_count(n + 1, 0);
+  for (int k = 1; k < 4; ++k)
+    for (CellId c = m.dim_begin[k]; c < m.dim_begin[k + 1]; ++c)
+      for (int i = 0; i <= k; ++i) {
+        Key f{-1, -1, -1, -1};
+        int nf = 0;
+        for (int j = 0; j <= k; ++j)
+          if (j != i) f[nf++] = m.verts[c][j];
+        const CellId fc = k == 1 ? m.ball_cell[f[0]] : find(k - 1, f);
+        m.down[c][i] = fc;
+        ++up_count[fc + 1];
+      }
+  m.up_begin.assign(n + 1, 0);
+  for (CellId c = 0; c < n; ++c) m.up_begin[c + 1] = m.up_begin[c] + up_count[c + 1];
+  m.up_cell.resize(m.up_begin[n]);
+  m.up_vertex.resize(m.up_begin[n]);
+  std::vector<int> fill(m.up_begin.begin(), m.up_begin.end() - 1);
+  for (int k = 1; k < 4; ++k)
+    for (CellId c = m.dim_begin[k]; c < m.dim_begin[k + 1]; ++c)
+      for (int i = 0; i <= k; ++i) {
+        const int slot = fill[m.down[c][i]]++;
+        m.up_cell[slot] = c;
+        m.up_vertex[slot] = m.verts[c][i];
+      }
+  // Tag CGAL cells with their tetrahedron id so point location can start the walk there.
+  if (rtdim == 3)
+    for (auto c = m.rt.finite_cells_begin(); c != m.rt.finite_cells_end(); ++c)
+      c->info() = find(3, sorted_key({c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info()}, 4));
+}
+
+SkinModel::~SkinModel() = default;
+SkinModel::SkinModel(SkinModel&&) noexcept = default;
+SkinModel& SkinModel::operator=(SkinModel&&) noexcept = default;
+
+const SkinParameters& SkinModel::parameters() const { return impl_->params; }
+std::size_t SkinModel::num_balls() const { return impl_->centers.size(); }
+std::size_t SkinModel::dropped_atoms() const { return impl_->dropped; }
+std::size_t SkinModel::hidden_balls() const { return impl_->hidden; }
+Vec3 SkinModel::ball_center(std::size_t i) const { return impl_->centers.at(i); }
+double SkinModel::ball_radius(std::size_t i) const { return std::sqrt(impl_->weights.at(i)); }
+const std::vector<int>& SkinModel::atom_to_ball() const { return impl_->atom_to_ball; }
+std::size_t SkinModel::num_cells(int dim) const {
+  return static_cast<std::size_t>(impl_->dim_begin.at(dim + 1) - impl_->dim_begin.at(dim));
+}
+std::size_t SkinModel::num_cells() const { return static_cast<std::size_t>(impl_->dim_begin[4]); }
+int SkinModel::cell_dimension(CellId c) const { return impl_->dim(c); }
+std::array<int, 4> SkinModel::cell_vertices(CellId c) const { return impl_->verts.at(c); }
+Vec3 SkinModel::cell_focus(CellId c) const { return impl_->focus.at(c); }
+double SkinModel::cell_weight(CellId c) const { return impl_->weight.at(c); }
+
+std::array<Vec3, 2> SkinModel::bounding_box() const {
+  Vec3 lo = Vec3::Constant(HUGE_VAL), hi = Vec3::Constant(-HUGE_VAL);
+  for (std::size_t i = 0; i < impl_->centers.size(); ++i) {
+    const double r = std::sqrt(impl_->weights[i]);
+    lo = lo.cwiseMin(impl_->centers[i] - Vec3::Constant(r));
+    hi = hi.cwiseMax(impl_->centers[i] + Vec3::Constant(r));
+  }
+  return {lo, hi};
+}
+
+double SkinModel::Impl::value_in(CellId c, const Vec3& x) const {
+  const Vec3 v = x - focus[c];
+  const Vec3 up = par(c, dim(c), v);
+  return (v - up).squaredNorm() - c_par * up.squaredNorm() - params.shrink * weight[c];
+}
+
+Vec3 SkinModel::Impl::gradient_in(CellId c, const Vec3& x) const {
+  const Vec3 v = x - focus[c];
+  const Vec3 up = par(c, dim(c), v);
+  return 2.0 * ((v - up) - c_par * up);
+}
+
+double SkinModel::value(const Vec3& x, CellId cell) const {
+  return impl_->value_in(cell < 0 ? locate(x) : cell, x);
+}
+
+Vec3 SkinModel::gradient(const Vec3& x, CellId cell) const {
+  return impl_->gradient_in(cell < 0 ? locate(x) : cell, x);
+}
+
+Vec3 SkinModel::normal(const Vec3& x, CellId cell) const { return gradient(x, cell).normalized(); }
+
+std::array<double, 2> SkinModel::principal_curvatures(const Vec3& x, CellId cell) const {
+  const Impl& m = *impl_;
+  const CellId c = cell < 0 ? locate(x) : cell;
+  const Vec3 g = m.gradient_in(c, x);
+  const double gn = g.norm();
+  const Vec3 n = g / gn;
+  // Tangent basis of the level set; the Hessian of f is 2 (P_perp - c P_par), constant per cell.
+  const Vec3 t1 = (std::abs(n.x()) < 0.6 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
+  const Vec3 t2 = n.cross(t1);
+  const int k = m.dim(c);
+  auto hess = [&](const Vec3& a, const Vec3& b) {
+    const Vec3 pa = m.par(c, k, a);
+    return 2.0 * ((a - pa).dot(b) - m.c_par * pa.dot(b));
+  };
+  const double a11 = hess(t1, t1) / gn, a12 = hess(t1, t2) / gn, a22 = hess(t2, t2) / gn;
+  const double mean = 0.5 * (a11 + a22);
+  const double dev = std::sqrt(0.25 * (a11 - a22) * (a11 - a22) + a12 * a12);
+  return {mean + dev, mean - dev};
+}
+
+double SkinModel::local_length_scale(const Vec3& x, CellId cell) const {
+  const auto k = principal_curvatures(x, cell);
+  return 1.0 / std::max(std::abs(k[0]), std::abs(k[1]));
+}
+
+}  // namespace skinmesh::surface

@@ -1,0 +1,108 @@
+// Internal representation of SkinModel: the regular triangulation (CGAL) and the mixed complex as
+// plain arrays indexed by CellId. Cells are ordered by simplex dimension, then by sorted ball
+// indices, so ids do not depend on CGAL's internal iteration order.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Regular_triangulation_3.h>
+#include <CGAL/Regular_triangulation_cell_base_3.h>
+#include <CGAL/Regular_triangulation_vertex_base_3.h>
+#include <CGAL/Triangulation_cell_base_with_info_3.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+
+#include "skinmesh/surface/skin_model.hpp"
+
+namespace skinmesh::surface {
+
+namespace cgal {
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<int, K, CGAL::Regular_triangulation_vertex_base_3<K>>;
+using Cb = CGAL::Triangulation_cell_base_with_info_3<int, K, CGAL::Regular_triangulation_cell_base_3<K>>;
+using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
+using RT = CGAL::Regular_triangulation_3<K, Tds>;
+using Weighted_point = RT::Weighted_point;
+using Bare_point = RT::Bare_point;
+}  // namespace cgal
+
+// One facet of a mixed cell: the boundary between mu_X (lower) and mu_Y = mu_{X + v} (upper).
+// h(x) = normal . x - offset is > 0 on the upper side.
+struct FacetPlane {
+  Vec3 normal;
+  double offset;
+};
+
+struct SkinModel::Impl {
+  SkinParameters params;
+  double c_par = 1.0;  // s / (1 - s), the weight of |u_par|^2 in f
+
+  // Balls (only atoms that have one).
+  std::vector<Vec3> centers;
+  std::vector<double> weights;  // w = R^2
+  std::vector<int> atom_to_ball;
+  std::size_t dropped = 0;
+  std::size_t hidden = 0;
+
+  cgal::RT rt;
+
+  // Mixed complex, one entry per simplex of the regular triangulation (finite ones).
+  std::array<CellId, 5> dim_begin{};            // cells of dim k are [dim_begin[k], dim_begin[k+1])
+  std::vector<std::array<int, 4>> verts;        // sorted ball indices, -1 padded
+  std::vector<Vec3> focus;                      // z_X
+  std::vector<double> weight;                   // w_X
+  std::vector<Vec3> axis;                       // dim 1: unit edge direction; dim 2: unit normal
+  std::vector<std::array<CellId, 4>> down;      // down[c][i]: face omitting verts[c][i] (dim >= 1)
+  std::vector<int> up_begin;                    // CSR of cofaces: up_cell[up_begin[c] .. up_begin[c+1])
+  std::vector<CellId> up_cell;
+  std::vector<int> up_vertex;                   // the ball the coface adds
+  std::vector<CellId> ball_cell;                // ball -> its vertex cell, -1 when hidden
+
+  int dim(CellId c) const {
+    int k = 0;
+    while (c >= dim_begin[k + 1]) ++k;
+    return k;
+  }
+  // Projection of v onto lin(delta_X).
+  Vec3 par(CellId c, int k, const Vec3& v) const {
+    switch (k) {
+      case 0: return Vec3::Zero();
+      case 1: return axis[c].dot(v) * axis[c];
+      case 2: return v - axis[c].dot(v) * axis[c];
+      default: return v;
+    }
+  }
+  // The plane between lower cell x and upper cell y = x + ball v; both cells call this with the
+  // same arguments, so they see bit-identical planes and the walk is consistent.
+  FacetPlane facet_plane(CellId x, CellId y, int v) const;
+
+  // Locate by walking; see skin_locate.cpp.
+  CellId start_cell(const Vec3& x) const;
+  CellId walk(const Vec3& x, CellId start) const;
+  // Signed distances to every facet of c: > 0 means violated; calls visit(neighbor, distance).
+  template <class Visit>
+  void for_each_facet(CellId c, const Vec3& x, Visit&& visit) const;
+
+  double value_in(CellId c, const Vec3& x) const;
+  Vec3 gradient_in(CellId c, const Vec3& x) const;
+};
+
+template <class Visit>
+void SkinModel::Impl::for_each_facet(CellId c, const Vec3& x, Visit&& visit) const {
+  const int k = dim(c);
+  if (k >= 1) {
+    for (int i = 0; i <= k; ++i) {
+      const FacetPlane p = facet_plane(down[c][i], c, verts[c][i]);
+      visit(down[c][i], p, -1.0);  // cell c is on the upper (+) side
+    }
+  }
+  for (int j = up_begin[c]; j < up_begin[c + 1]; ++j) {
+    const FacetPlane p = facet_plane(c, up_cell[j], up_vertex[j]);
+    visit(up_cell[j], p, +1.0);  // cell c is on the lower (-) side
+  }
+  (void)x;
+}
+
+}  // namespace skinmesh::surface

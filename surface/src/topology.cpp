@@ -1,0 +1,318 @@
+// Betti numbers and shells of the skin body from the alpha complex K_0 (alpha = 0) of the
+// regular triangulation: the body is homotopy equivalent to K_0, so b0 counts components of
+// K_0, b2 the bounded components of its complement, and b1 = b0 + b2 - chi(K_0).
+// Membership in K_0 is decided exactly: CGAL's Fixed_alpha_shape_3 (filtered exact predicates)
+// in dimension 3, exact rationals for the flat cases (fewer than four atoms, or coplanar ones).
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+#include <CGAL/Fixed_alpha_shape_3.h>
+#include <CGAL/Fixed_alpha_shape_cell_base_3.h>
+#include <CGAL/Fixed_alpha_shape_vertex_base_3.h>
+#include <CGAL/Gmpq.h>
+
+#include "skin_model_impl.hpp"
+#include "skinmesh/surface/topology.hpp"
+
+namespace skinmesh::surface {
+
+namespace {
+
+using K = cgal::K;
+using AVb = CGAL::Fixed_alpha_shape_vertex_base_3<
+    K, CGAL::Triangulation_vertex_base_with_info_3<int, K, CGAL::Regular_triangulation_vertex_base_3<K>>>;
+using ACb = CGAL::Fixed_alpha_shape_cell_base_3<
+    K, CGAL::Triangulation_cell_base_with_info_3<int, K, CGAL::Regular_triangulation_cell_base_3<K>>>;
+using ATds = CGAL::Triangulation_data_structure_3<AVb, ACb>;
+using ART = CGAL::Regular_triangulation_3<K, ATds>;
+using Alpha_shape = CGAL::Fixed_alpha_shape_3<ART>;
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  void unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+// Dense labels 0..n-1 for union-find roots, in order of first appearance (deterministic).
+std::vector<int> label_roots(UnionFind& uf, const std::vector<bool>& active, int& count) {
+  std::vector<int> label(uf.parent.size(), -1), root_label(uf.parent.size(), -1);
+  count = 0;
+  for (std::size_t i = 0; i < uf.parent.size(); ++i) {
+    if (!active[i]) continue;
+    const int r = uf.find(static_cast<int>(i));
+    if (root_label[r] < 0) root_label[r] = count++;
+    label[i] = root_label[r];
+  }
+  return label;
+}
+
+// A point P outside the skin body in complement component `complement`, with a ball `ball`
+// of body component `body` next to it: the segment P -> centre(ball) crosses the shell between them.
+struct ShellProbe {
+  Vec3 outside;
+  int ball;
+};
+
+// Exact K_0 membership for edges and triangles of a flat (dimension < 3) regular triangulation.
+struct FlatComplex {
+  std::vector<bool> in_complex;  // per mixed cell id
+};
+
+using Q = CGAL::Gmpq;
+struct QVec {
+  Q x, y, z;
+};
+QVec qv(const Vec3& v) { return {Q(v.x()), Q(v.y()), Q(v.z())}; }
+QVec sub(const QVec& a, const QVec& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+Q dot(const QVec& a, const QVec& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+
+// Exact focus offset y = z_X - c_a and w_X for an edge or triangle.
+void exact_focus(const SkinModel::Impl& m, CellId c, int k, QVec& y, Q& wx) {
+  const auto& v = m.verts[c];
+  const QVec ca = qv(m.centers[v[0]]);
+  const Q wa(m.weights[v[0]]);
+  if (k == 1) {
+    const QVec e = sub(qv(m.centers[v[1]]), ca);
+    const Q l2 = dot(e, e);
+    const Q t = Q(1, 2) + (wa - Q(m.weights[v[1]])) / (Q(2) * l2);
+    y = {t * e.x, t * e.y, t * e.z};
+  } else {
+    const QVec e1 = sub(qv(m.centers[v[1]]), ca), e2 = sub(qv(m.centers[v[2]]), ca);
+    const Q g11 = dot(e1, e1), g12 = dot(e1, e2), g22 = dot(e2, e2);
+    const Q r1 = (g11 + wa - Q(m.weights[v[1]])) / Q(2), r2 = (g22 + wa - Q(m.weights[v[2]])) / Q(2);
+    const Q det = g11 * g22 - g12 * g12;
+    const Q al = (r1 * g22 - r2 * g12) / det, be = (g11 * r2 - g12 * r1) / det;
+    y = {al * e1.x + be * e2.x, al * e1.y + be * e2.y, al * e1.z + be * e2.z};
+  }
+  wx = wa - dot(y, y);
+}
+
+FlatComplex flat_complex(const SkinModel::Impl& m) {
+  FlatComplex fc;
+  fc.in_complex.assign(m.dim_begin[4], false);
+  for (int k = 2; k >= 0; --k)
+    for (CellId c = m.dim_begin[k]; c < m.dim_begin[k + 1]; ++c) {
+      bool in = false;
+      for (int j = m.up_begin[c]; j < m.up_begin[c + 1] && !in; ++j) in = fc.in_complex[m.up_cell[j]];
+      if (!in && k == 0) {
+        // A vertex is in K_0 when its ball meets its power cell; with no coface in K_0 that
+        // happens exactly when its centre lies in its own power cell.
+        const int a = m.verts[c][0];
+        const QVec ca = qv(m.centers[a]);
+        in = true;
+        for (int j = m.up_begin[c]; j < m.up_begin[c + 1] && in; ++j) {
+          const int v = m.up_vertex[j];
+          const QVec dv = sub(ca, qv(m.centers[v]));
+          if (dot(dv, dv) - Q(m.weights[v]) < -Q(m.weights[a])) in = false;
+        }
+      } else if (!in) {
+        QVec y;
+        Q wx;
+        exact_focus(m, c, k, y, wx);
+        in = wx >= 0;
+        // Attached (some link vertex strictly inside the orthogonal sphere): then it only
+        // enters the complex with a coface.
+        const QVec z = {Q(m.centers[m.verts[c][0]].x()) + y.x, Q(m.centers[m.verts[c][0]].y()) + y.y,
+                        Q(m.centers[m.verts[c][0]].z()) + y.z};
+        const Q pa = dot(y, y) - Q(m.weights[m.verts[c][0]]);
+        for (int j = m.up_begin[c]; j < m.up_begin[c + 1] && in; ++j) {
+          const int v = m.up_vertex[j];
+          const QVec dv = sub(z, qv(m.centers[v]));
+          if (dot(dv, dv) - Q(m.weights[v]) < pa) in = false;
+        }
+      }
+      fc.in_complex[c] = in;
+    }
+  return fc;
+}
+
+// Body component of a point on the skin: the touching ball's centre p lies in delta_X and in one
+// of the balls of X; that ball's component is the point's.
+int surface_point_component(const SkinModel& skin, const Vec3& x, CellId c, const std::vector<int>& ball_comp) {
+  const auto& m = skin.impl();
+  const int k = m.dim(c);
+  const Vec3 p = m.focus[c] + m.par(c, k, x - m.focus[c]) / (1.0 - m.params.shrink);
+  int best = m.verts[c][0];
+  double best_pow = HUGE_VAL;
+  for (int i = 0; i <= k; ++i) {
+    const int b = m.verts[c][i];
+    const double pw = (p - m.centers[b]).squaredNorm() - m.weights[b];
+    if (pw < best_pow) {
+      best_pow = pw;
+      best = b;
+    }
+  }
+  return ball_comp[best];
+}
+
+}  // namespace
+
+SkinTopology compute_topology(const SkinModel& skin) {
+  const auto& m = skin.impl();
+  const int nb = static_cast<int>(m.centers.size());
+  SkinTopology topo;
+  UnionFind body(nb);
+  std::vector<bool> is_vertex(nb, false);  // balls that are vertices of K_0
+
+  // (complement component, probe) lists; component 0 is the unbounded outside.
+  std::vector<ShellProbe> probes;
+  std::vector<int> probe_complement;
+  int n_complement = 1;
+  double r_max = 0.0;
+  for (double w : m.weights) r_max = std::max(r_max, std::sqrt(w));
+
+  if (m.rt.dimension() == 3) {
+    std::vector<std::pair<cgal::Weighted_point, int>> pts;
+    pts.reserve(nb);
+    for (int i = 0; i < nb; ++i)
+      pts.emplace_back(cgal::Weighted_point(cgal::Bare_point(m.centers[i].x(), m.centers[i].y(), m.centers[i].z()),
+                                            m.weights[i]), i);
+    ART rt;
+    rt.insert(pts.begin(), pts.end());
+    Alpha_shape as(rt, 0.0);
+    auto in = [](auto cls) { return cls != Alpha_shape::EXTERIOR; };
+    for (auto v = as.finite_vertices_begin(); v != as.finite_vertices_end(); ++v)
+      if (in(as.classify(v))) {
+        ++topo.complex_counts[0];
+        is_vertex[v->info()] = true;
+      }
+    for (auto e = as.finite_edges_begin(); e != as.finite_edges_end(); ++e)
+      if (in(as.classify(*e))) {
+        ++topo.complex_counts[1];
+        body.unite(e->first->vertex(e->second)->info(), e->first->vertex(e->third)->info());
+      }
+    for (auto f = as.finite_facets_begin(); f != as.finite_facets_end(); ++f)
+      if (in(as.classify(*f))) ++topo.complex_counts[2];
+    int ncell = 0;
+    for (auto c = as.all_cells_begin(); c != as.all_cells_end(); ++c) c->info() = ncell++;
+    std::vector<bool> exterior(ncell, false);
+    for (auto c = as.all_cells_begin(); c != as.all_cells_end(); ++c) {
+      const bool ext = as.is_infinite(c) || !in(as.classify(c));
+      exterior[c->info()] = ext;
+      if (!ext) ++topo.complex_counts[3];
+    }
+    // Complement components: exterior cells joined through exterior facets; all infinite
+    // cells are the outside.
+    UnionFind comp(ncell);
+    int first_inf = -1;
+    for (auto c = as.all_cells_begin(); c != as.all_cells_end(); ++c) {
+      if (!exterior[c->info()]) continue;
+      if (as.is_infinite(c)) {
+        if (first_inf < 0) first_inf = c->info();
+        comp.unite(first_inf, c->info());
+      }
+      for (int i = 0; i < 4; ++i) {
+        const auto nbh = c->neighbor(i);
+        if (!exterior[nbh->info()]) continue;
+        if (as.is_infinite(c, i) || !in(as.classify(std::make_pair(c, i)))) comp.unite(c->info(), nbh->info());
+      }
+    }
+    int ncomp = 0;
+    std::vector<int> clabel = label_roots(comp, exterior, ncomp);
+    // Relabel so the outside is 0.
+    const int outside = clabel[first_inf];
+    for (int& l : clabel)
+      if (l == outside) l = 0;
+      else if (l >= 0 && l < outside) l += 1;
+    n_complement = ncomp;
+    for (auto c = as.all_cells_begin(); c != as.all_cells_end(); ++c) {
+      if (!exterior[c->info()]) continue;
+      const int cc = clabel[c->info()];
+      if (as.is_infinite(c)) {
+        const int iv = c->index(as.infinite_vertex());
+        const auto& p0 = c->vertex((iv + 1) & 3)->point().point();
+        const auto& p1 = c->vertex((iv + 2) & 3)->point().point();
+        const auto& p2 = c->vertex((iv + 3) & 3)->point().point();
+        Vec3 a(p0.x(), p0.y(), p0.z()), b(p1.x(), p1.y(), p1.z()), d(p2.x(), p2.y(), p2.z());
+        Vec3 n = (b - a).cross(d - a).normalized();
+        // Orient away from the triangulation: the infinite vertex's side.
+        const auto& q = c->neighbor(iv)->vertex(c->neighbor(iv)->index(c))->point().point();
+        if (n.dot(Vec3(q.x(), q.y(), q.z()) - a) > 0) n = -n;
+        for (int j = 1; j <= 3; ++j) {
+          const auto vh = c->vertex((iv + j) & 3);
+          const auto& pp = vh->point().point();
+          const Vec3 cv(pp.x(), pp.y(), pp.z());
+          probes.push_back({cv + (r_max + 1.0) * n, vh->info()});
+          probe_complement.push_back(cc);
+        }
+      } else {
+        const auto z = as.geom_traits().construct_weighted_circumcenter_3_object()(
+            c->vertex(0)->point(), c->vertex(1)->point(), c->vertex(2)->point(), c->vertex(3)->point());
+        for (int j = 0; j < 4; ++j) {
+          probes.push_back({Vec3(z.x(), z.y(), z.z()), c->vertex(j)->info()});
+          probe_complement.push_back(cc);
+        }
+      }
+    }
+  } else {
+    const FlatComplex fc = flat_complex(m);
+    for (CellId c = 0; c < m.dim_begin[4]; ++c) {
+      if (!fc.in_complex[c]) continue;
+      const int k = m.dim(c);
+      ++topo.complex_counts[k];
+      if (k == 0) is_vertex[m.verts[c][0]] = true;
+      if (k == 1) body.unite(m.verts[c][0], m.verts[c][1]);
+    }
+    // Flat centres: a point off their plane (or line) by more than any radius is outside.
+    Vec3 off = Vec3::UnitZ();
+    if (m.dim_begin[3] > m.dim_begin[2]) off = m.axis[m.dim_begin[2]];
+    else if (m.dim_begin[2] > m.dim_begin[1]) off = m.axis[m.dim_begin[1]].unitOrthogonal();
+    for (CellId c = 0; c < m.dim_begin[1]; ++c) {
+      probes.push_back({m.centers[m.verts[c][0]] + (r_max + 1.0) * off, m.verts[c][0]});
+      probe_complement.push_back(0);
+    }
+  }
+
+  int nbody = 0;
+  const std::vector<int> ball_comp = label_roots(body, is_vertex, nbody);
+  topo.b0 = nbody;
+  topo.b2 = n_complement - 1;
+  const auto& cc = topo.complex_counts;
+  topo.euler_characteristic = static_cast<int>(cc[0]) - static_cast<int>(cc[1]) + static_cast<int>(cc[2]) -
+                              static_cast<int>(cc[3]);
+  topo.b1 = topo.b0 + topo.b2 - topo.euler_characteristic;
+
+  // One shell per adjacent (complement, body) pair; its seed is where a probe segment from the
+  // complement side first meets the skin, kept when that point lies on the body component asked.
+  std::map<std::pair<int, int>, std::vector<std::size_t>> pairs;
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    if (!is_vertex[probes[i].ball]) continue;
+    auto& list = pairs[{probe_complement[i], ball_comp[probes[i].ball]}];
+    if (list.size() < 32) list.push_back(i);
+  }
+  for (const auto& [key, list] : pairs) {
+    Shell sh;
+    sh.complement_component = key.first;
+    sh.body_component = key.second;
+    sh.cavity = key.first != 0;
+    // Prefer a crossing certified to lie on this body component; else the first crossing found.
+    for (std::size_t i : list) {
+      const Vec3& p = probes[i].outside;
+      const Vec3& target = m.centers[probes[i].ball];
+      const auto roots = skin.segment_intersections(p, target);
+      if (roots.empty()) continue;
+      const Vec3 x = p + roots.front() * (target - p);
+      const CellId c = skin.locate(x);
+      const bool certified = surface_point_component(skin, x, c, ball_comp) == key.second;
+      if (sh.seed_cell < 0 || certified) {
+        sh.seed = x;
+        sh.seed_cell = c;
+      }
+      if (certified) break;
+    }
+    topo.shells.push_back(sh);
+  }
+  return topo;
+}
+
+}  // namespace skinmesh::surface

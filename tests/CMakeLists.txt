@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Each suite is its own executable so a crash in one does not hide the others.
+function(skinmesh_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main skinmesh_warnings ${SKINMESH_TEST_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    SKINMESH_SHARED_DIR="${SKINMESH_SHARED_DIR}"
+    SKINMESH_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+set(SKINMESH_TEST_LIBS skinmesh_io)
+skinmesh_test(test_io test_io.cpp)
+
+set(SKINMESH_TEST_LIBS skinmesh_surface CGAL::CGAL)
+skinmesh_test(test_skin_model test_skin_model.cpp)
+skinmesh_test(test_topology test_topology.cpp)
+set(SKINMESH_TEST_LIBS skinmesh_surface skinmesh_io CGAL::CGAL)
+skinmesh_test(test_cgal_oracle test_cgal_oracle.cpp)
