@@ -14,8 +14,10 @@ struct ReadOptions {
   std::string format;           // "" = from the file name; else pqr, pdb, mmcif, xyzr
   bool keep_water = false;      // PDB/mmCIF/PQR: waters (HOH, WAT, ...) are dropped unless set
   int model = 1;                // PDB/mmCIF: 1-based model number for multi-model files
+                                // (the n-th model in the file; PQR MODEL records too)
   double max_radius = 10.0;     // radii above this (Angstrom) are rejected as absurd
   double duplicate_tolerance = 1e-6;  // atoms whose centres are closer than this are merged
+                                      // (the first is kept, with the larger radius); <= 0: off
 };
 
 Molecule read_molecule(const std::string& path, const ReadOptions& options = {});
