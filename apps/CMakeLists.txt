@@ -1,0 +1,33 @@
+# The command-line program and the benchmark.
+
+# CLI11 is header-only: use its package target when Debian's CMake config was found, else
+# its headers straight from the include path.
+if(TARGET CLI11::CLI11)
+  set(SKINMESH_CLI11 CLI11::CLI11)
+else()
+  find_path(SKINMESH_CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+  add_library(skinmesh_cli11 INTERFACE)
+  target_include_directories(skinmesh_cli11 SYSTEM INTERFACE ${SKINMESH_CLI11_INCLUDE_DIR})
+  set(SKINMESH_CLI11 skinmesh_cli11)
+endif()
+
+# Helpers both programs use (peak memory) and the molecule input options of skinmesh.
+add_library(skinmesh_app_common STATIC peak_memory.cpp molecule_input.cpp)
+target_include_directories(skinmesh_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(skinmesh_app_common
+  PUBLIC skinmesh_io skinmesh_surface ${SKINMESH_CLI11}
+  PRIVATE skinmesh_warnings)
+
+add_executable(skinmesh skinmesh.cpp)
+target_link_libraries(skinmesh PRIVATE
+  skinmesh_app_common skinmesh_io skinmesh_surface skinmesh_volume
+  ${SKINMESH_CLI11} nlohmann_json::nlohmann_json skinmesh_warnings)
+target_compile_definitions(skinmesh PRIVATE SKINMESH_VERSION="${PROJECT_VERSION}")
+
+add_executable(skinmesh_bench benchmark.cpp)
+target_link_libraries(skinmesh_bench PRIVATE
+  skinmesh_app_common skinmesh_io skinmesh_surface skinmesh_volume
+  ${SKINMESH_CLI11} nlohmann_json::nlohmann_json CGAL::CGAL skinmesh_warnings)
+target_compile_definitions(skinmesh_bench PRIVATE
+  SKINMESH_VERSION="${PROJECT_VERSION}"
+  SKINMESH_SHARED_DIR="${SKINMESH_SHARED_DIR}")

@@ -1,0 +1,36 @@
+// The molecule input options every skinmesh subcommand shares (file, format, waters, model,
+// probe and shrink), and the step that turns them into a Molecule and skin parameters.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "skinmesh/io/molecule.hpp"
+#include "skinmesh/io/read_molecule.hpp"
+#include "skinmesh/surface/skin_model.hpp"
+
+namespace skinmesh::apps {
+
+struct MoleculeInput {
+  std::string path;
+  std::string format;  // "" = from the file name
+  bool keep_water = false;
+  int model = 1;
+  double probe = 1.4;
+  double shrink = 0.5;
+
+  io::ReadOptions read_options() const;
+  surface::SkinParameters skin_parameters() const;
+};
+
+// Adds the positional MOLECULE and --format, --keep-water, --model, --probe, --shrink.
+void add_molecule_options(CLI::App& command, MoleculeInput& input);
+
+// Reads the molecule; InputError (naming file and line) propagates to the caller.
+io::Molecule read_input_molecule(const MoleculeInput& input);
+
+// Prints the reader's warnings (merged duplicates, dropped waters, ...) to stderr.
+void print_warnings(const io::Molecule& molecule, const std::string& program);
+
+}  // namespace skinmesh::apps

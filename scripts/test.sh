@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Builds SkinMesh and runs the whole test suite (GoogleTest through CTest).
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+bash "$root/scripts/build.sh"
+jobs="$(nproc 2>/dev/null || echo 2)"
+cd "$root/build"
+ctest --output-on-failure -j "$jobs"
