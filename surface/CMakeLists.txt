@@ -3,7 +3,16 @@ add_library(skinmesh_surface
   src/skin_locate.cpp
   src/skin_intersect.cpp
   src/topology.cpp
+  src/rub_mesher.cpp
+  src/rub_delaunay.cpp
+  src/rub_candidates.cpp
+  src/rub_front.cpp
+  src/rub_point_placement.cpp
+  src/rub_cleanup.cpp
 )
+# The mixed-complex walk relies on both cells of a facet computing bit-identical planes:
+# forbid contracting a*b+c into FMAs differently at different inlined call sites.
+target_compile_options(skinmesh_surface PRIVATE -ffp-contract=off)
 target_include_directories(skinmesh_surface PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(skinmesh_surface PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL skinmesh_warnings)

@@ -1,0 +1,68 @@
+// The restricted-union-of-balls (RUB) Delaunay skin mesher of Cheng and Shi
+// (../shared/papers/rub-skin-meshing.md, Algorithms 1 and 2). For each shell it grows the union
+// of empty gamma-balls along the skin from a seed, keeps the Delaunay triangulation of all
+// samples, and outputs the restricted Delaunay triangles of the final epsilon-sampling.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "skinmesh/surface/skin_model.hpp"
+#include "skinmesh/surface/topology.hpp"
+
+namespace skinmesh::surface {
+
+struct RubParameters {
+  double epsilon = 0.18;  // sampling density: every skin point within epsilon rho of a sample; 0 < eps < 0.279
+  double gamma = 0.15;    // gamma-ball radius factor; 0 < gamma <= epsilon / (1 + epsilon)
+  // Upper bound on sample insertions; 0 derives one from the skin's area and gamma.
+  std::size_t max_insertions = 0;
+  // Called now and then with (samples so far, shells done, shells in all); may be empty.
+  std::function<void(std::size_t, std::size_t, std::size_t)> progress;
+};
+
+// Throws std::invalid_argument naming the parameter when epsilon or gamma is out of range.
+void validate(const RubParameters& params);
+
+// A triangle mesh of the skin: all shells together, triangles oriented with normals out of the
+// skin body (into the solvent; for a cavity shell, into the cavity).
+struct SurfaceMesh {
+  std::vector<Vec3> vertices;
+  std::vector<Vec3> normals;                 // unit skin normal at each vertex
+  std::vector<double> local_length_scale;    // rho at each vertex
+  std::vector<int> vertex_shell;             // shell index of each vertex
+  std::vector<std::array<int, 3>> triangles;
+  std::vector<int> triangle_shell;           // shell index of each triangle
+  std::vector<Shell> shells;                 // as computed by compute_topology
+};
+
+// The Delaunay triangulation of all samples, kept for the volume stage: tetrahedra over the
+// sample points (indices into SurfaceMesh::vertices). Tetrahedra that reach the auxiliary far
+// points the mesher adds to bound the triangulation are left out, so this is the Delaunay
+// triangulation of the samples minus a layer at their convex hull.
+struct SampleDelaunay {
+  std::vector<std::array<int, 4>> tetrahedra;
+};
+
+struct RubStats {
+  std::size_t insertions = 0;        // samples inserted by point placement
+  std::size_t rejected_points = 0;   // placements inside the restricted union of balls
+  std::size_t front_edges_processed = 0;
+  std::size_t seeds = 0;
+  double seconds_topology = 0, seconds_meshing = 0, seconds_cleanup = 0;
+  double seconds_delaunay = 0;       // part of meshing spent in Delaunay insertion
+};
+
+struct RubResult {
+  SurfaceMesh mesh;
+  SampleDelaunay delaunay;
+  RubStats stats;
+};
+
+// Meshes every shell of the skin. Throws std::runtime_error when the insertion bound is hit.
+RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params = {});
+
+}  // namespace skinmesh::surface

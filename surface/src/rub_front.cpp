@@ -1,0 +1,27 @@
+// The front (Section 3.2): edges of candidate triangles that are dangling, or shared by two
+// candidates whose normals differ by more than 90 degrees. The queue holds edges lazily: an
+// edge is re-checked when it is popped.
+#include "rub_state.hpp"
+
+namespace skinmesh::surface::rub {
+
+bool is_front_edge(const State& st, EdgeKey e) {
+  const auto it = st.edge_triangles.find(e);
+  if (it == st.edge_triangles.end()) return false;
+  const auto& list = it->second;
+  if (list.size() == 1) return true;
+  if (list.size() == 2) {
+    const Vec3& n0 = st.candidates.at(list[0]).normal;
+    const Vec3& n1 = st.candidates.at(list[1]).normal;
+    return n0.dot(n1) < 0.0;
+  }
+  return false;
+}
+
+void push_front_edges_of(State& st, const TriKey& key) {
+  const EdgeKey edges[3] = {edge_key(key[0], key[1]), edge_key(key[1], key[2]), edge_key(key[0], key[2])};
+  for (EdgeKey e : edges)
+    if (is_front_edge(st, e)) st.front.push_back(e);
+}
+
+}  // namespace skinmesh::surface::rub

@@ -1,0 +1,154 @@
+// Algorithm 1, DeloneSkinMesh: per shell, seed a small triangle at the shell's seed point, then
+// pop front edges, place a new sample for each, update the Delaunay triangulation and the
+// candidate triangles, until the front is empty. Finally the candidates of the epsilon-sampling
+// (restricted Delaunay triangles) are the mesh.
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "rub_state.hpp"
+
+namespace skinmesh::surface {
+
+void validate(const RubParameters& p) {
+  if (!(p.epsilon > 0.0 && p.epsilon < 0.279))
+    throw std::invalid_argument("epsilon must satisfy 0 < epsilon < 0.279 (homeomorphism theorem), got " +
+                                std::to_string(p.epsilon));
+  if (!(p.gamma > 0.0 && p.gamma <= p.epsilon / (1.0 + p.epsilon) + 1e-12))
+    throw std::invalid_argument("gamma must satisfy 0 < gamma <= epsilon/(1+epsilon) = " +
+                                std::to_string(p.epsilon / (1.0 + p.epsilon)) + " (sampling theorem), got " +
+                                std::to_string(p.gamma));
+}
+
+namespace rub {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Eight far points around the molecule keep the triangulation three-dimensional from the first
+// sample on and every sample facet between two finite cells.
+void insert_far_points(State& st) {
+  const auto box = st.skin.bounding_box();
+  const Vec3 c = 0.5 * (box[0] + box[1]);
+  const double r = 10.0 * (box[1] - box[0]).norm() + 10.0;
+  for (int i = 0; i < 8; ++i) {
+    const Vec3 p = c + r * Vec3(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1);
+    st.dt.insert(point(p))->info() = -1;
+  }
+}
+
+// Upper bound on insertions: empty gamma-balls make the samples gamma rho-separated, so a shell
+// of area A holds at most about A / (pi (gamma rho / 2)^2) of them. The area is bounded by the
+// skin spheres' areas and rho from below by a quarter of the smallest sphere patch radius.
+std::size_t insertion_bound(const SkinModel& skin, double gamma) {
+  const double s = skin.parameters().shrink;
+  double area = 0, r_min = HUGE_VAL;
+  for (std::size_t i = 0; i < skin.num_balls(); ++i) {
+    const double r = std::sqrt(s) * skin.ball_radius(i);
+    area += 4.0 * M_PI * r * r;
+    r_min = std::min(r_min, r);
+  }
+  const double rho_lo = 0.25 * r_min;
+  return static_cast<std::size_t>(4.0 * area / (M_PI * std::pow(0.5 * gamma * rho_lo, 2))) + 10000;
+}
+
+// Seed triangle: the seed and two points a short step away in its tangent plane, projected.
+// Its side 0.22 rho keeps the circumradius (0.127 rho) well under epsilon/(1-epsilon) rho and
+// the edges above gamma rho for the default parameters.
+bool seed_shell(State& st, const Shell& shell) {
+  const SkinModel& skin = st.skin;
+  CellId c0 = skin.locate(shell.seed, shell.seed_cell);
+  const double rho0 = skin.local_length_scale(shell.seed, c0);
+  if (st.samples.in_union_of_balls(shell.seed, rho0, st.params.gamma)) return false;
+  const Vec3 n = skin.normal(shell.seed, c0);
+  const Vec3 t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+  const double side = std::max(0.22, 1.5 * st.params.gamma) * rho0;
+  DT::Cell_handle hint = DT::Cell_handle();
+  DT::Vertex_handle v0 = insert_sample(st, shell.seed, c0, hint);
+  if (v0 == DT::Vertex_handle()) return false;
+  for (int k = 0; k <= 1; ++k) {
+    const double ang = k * M_PI / 3.0;  // 0 and 60 degrees: an equilateral triangle with the seed
+    const Vec3 q = shell.seed + side * (std::cos(ang) * t1 + std::sin(ang) * t2);
+    CellId c = c0;
+    const auto p = skin.project_along(q, n, rho0, &c);
+    if (!p) continue;
+    const double rho = skin.local_length_scale(*p, c);
+    if (st.samples.in_union_of_balls(*p, rho, st.params.gamma)) continue;
+    insert_sample(st, *p, c, v0->cell());
+  }
+  return true;
+}
+
+void mesh_shell(State& st, std::size_t bound, std::size_t shells_done, std::size_t shells_total) {
+  while (!st.front.empty()) {
+    const EdgeKey e = st.front.front();
+    st.front.pop_front();
+    if (!is_front_edge(st, e)) continue;
+    ++st.stats.front_edges_processed;
+    Vec3 v;
+    CellId vc;
+    if (!locate_new_point(st, e, v, vc)) {
+      ++st.stats.rejected_points;
+      continue;
+    }
+    const auto t0 = Clock::now();
+    insert_sample(st, v, vc, st.samples.vertex[edge_a(e)]->cell());
+    st.stats.seconds_delaunay += seconds_since(t0);
+    if (++st.stats.insertions > bound)
+      throw std::runtime_error("RUB mesher: more than " + std::to_string(bound) +
+                               " sample insertions (the bound from the skin area and gamma); the front did not "
+                               "close, which points to a degenerate skin (e.g. a pinched neck with rho near 0)");
+    if (st.params.progress && st.stats.insertions % 4096 == 0)
+      st.params.progress(st.samples.pos.size(), shells_done, shells_total);
+  }
+}
+
+}  // namespace
+}  // namespace rub
+
+RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params) {
+  using namespace rub;
+  validate(params);
+  const auto t_start = Clock::now();
+  State st(skin, params);
+  if (!skin.num_balls()) throw std::invalid_argument("RUB mesher: the skin has no balls");
+  const double s = skin.parameters().shrink;
+  st.samples.grid_h = params.gamma * std::sqrt(s) * skin.ball_radius(0);
+  insert_far_points(st);
+  const std::size_t bound = params.max_insertions ? params.max_insertions : insertion_bound(skin, params.gamma);
+  const std::size_t n_shells = topology.shells.size();
+  for (std::size_t i = 0; i < n_shells; ++i) {
+    st.current_shell = static_cast<int>(i);
+    if (seed_shell(st, topology.shells[i])) ++st.stats.seeds;
+    mesh_shell(st, bound, i, n_shells);
+  }
+  st.stats.seconds_meshing = seconds_since(t_start);
+  // Clean-up: the restricted Delaunay triangles of the final epsilon-sampling are the mesh.
+  const auto t_clean = Clock::now();
+  const auto restricted = restricted_delaunay_triangles(st);
+  RubResult res;
+  SurfaceMesh& m = res.mesh;
+  m.vertices = st.samples.pos;
+  m.normals = st.samples.normal;
+  m.local_length_scale = st.samples.rho;
+  m.vertex_shell = st.samples.shell;
+  m.shells = topology.shells;
+  for (const auto& [key, cand] : restricted) {
+    std::array<int, 3> t{key[0], key[1], key[2]};
+    const Vec3 nrm = (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]);
+    if (nrm.dot(cand.normal) < 0) std::swap(t[1], t[2]);
+    m.triangles.push_back(t);
+    m.triangle_shell.push_back(m.vertex_shell[t[0]]);
+  }
+  for (auto c = st.dt.finite_cells_begin(); c != st.dt.finite_cells_end(); ++c) {
+    std::array<int, 4> t{c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info()};
+    if (t[0] >= 0 && t[1] >= 0 && t[2] >= 0 && t[3] >= 0) res.delaunay.tetrahedra.push_back(t);
+  }
+  st.stats.seconds_cleanup = seconds_since(t_clean);
+  res.stats = st.stats;
+  return res;
+}
+
+}  // namespace skinmesh::surface

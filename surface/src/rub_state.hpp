@@ -1,0 +1,144 @@
+// Internal state of the RUB mesher: the samples P_i, their Delaunay triangulation D_i, the
+// candidate surface triangles S_i and the front queue Q, as in the paper's Section 3.2.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <unordered_map>
+#include <vector>
+
+#include <CGAL/Delaunay_triangulation_3.h>
+#include <CGAL/Delaunay_triangulation_cell_base_with_circumcenter_3.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_cell_base_with_info_3.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+
+#include "skinmesh/surface/rub_mesher.hpp"
+
+namespace skinmesh::surface::rub {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<int, K>;
+// Cell info: bit i set when facet i is a candidate triangle (kept in both cells of the facet),
+// so the hot path asks the triangulation, not a hash map, whether a facet is a candidate.
+struct FacetMarks {
+  unsigned char bits = 0;  // CGAL leaves cell info uninitialised; cells are recycled
+};
+using Cb = CGAL::Triangulation_cell_base_with_info_3<FacetMarks, K,
+                                                     CGAL::Delaunay_triangulation_cell_base_with_circumcenter_3<K>>;
+using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
+using DT = CGAL::Delaunay_triangulation_3<K, Tds>;
+using Point = DT::Point;
+
+inline Vec3 vec(const Point& p) { return Vec3(p.x(), p.y(), p.z()); }
+inline Point point(const Vec3& v) { return Point(v.x(), v.y(), v.z()); }
+
+using TriKey = std::array<int, 3>;  // sorted sample ids
+using EdgeKey = std::uint64_t;      // (min id << 32) | max id
+
+inline TriKey tri_key(int a, int b, int c) {
+  if (a > b) std::swap(a, b);
+  if (b > c) std::swap(b, c);
+  if (a > b) std::swap(a, b);
+  return {a, b, c};
+}
+inline EdgeKey edge_key(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b);
+}
+inline int edge_a(EdgeKey e) { return static_cast<int>(e >> 32); }
+inline int edge_b(EdgeKey e) { return static_cast<int>(e & 0xffffffffu); }
+
+// splitmix64 finaliser over the three ids: sample ids are dense and sequential, which a weak
+// mix turns into long bucket chains.
+inline std::uint64_t mix64(std::uint64_t x) {
+  x ^= x >> 30;
+  x *= 0xBF58476D1CE4E5B9ull;
+  x ^= x >> 27;
+  x *= 0x94D049BB133111EBull;
+  x ^= x >> 31;
+  return x;
+}
+struct TriKeyHash {
+  std::size_t operator()(const TriKey& k) const {
+    const std::uint64_t h = mix64(static_cast<std::uint64_t>(k[0]) ^ (static_cast<std::uint64_t>(k[1]) << 21) ^
+                                  (static_cast<std::uint64_t>(k[2]) << 42));
+    return static_cast<std::size_t>(mix64(h + static_cast<std::uint64_t>(k[2])));
+  }
+};
+struct EdgeKeyHash {
+  std::size_t operator()(EdgeKey e) const { return static_cast<std::size_t>(mix64(e)); }
+};
+
+// A candidate surface triangle: small and restricted Delaunay (Algorithm 2).
+struct Candidate {
+  Vec3 normal;  // unit, oriented out of the skin body (the skin normal at z)
+  Vec3 z;       // where its Voronoi edge meets the skin
+};
+
+// Samples on the skin with their gamma-balls; a uniform grid answers "which samples are near".
+struct Samples {
+  std::vector<Vec3> pos;
+  std::vector<Vec3> normal;
+  std::vector<double> rho;
+  std::vector<CellId> cell;   // mixed cell of the skin holding the sample
+  std::vector<int> shell;
+  std::vector<DT::Vertex_handle> vertex;
+  double max_rho = 0;
+
+  double grid_h = 1.0;
+  std::unordered_map<std::uint64_t, std::vector<int>, EdgeKeyHash> grid;
+  std::uint64_t grid_key(const Vec3& x) const;
+  void add_to_grid(int id);
+  // True when x lies in the open gamma-ball of some sample or a sample lies in x's gamma-ball.
+  bool in_union_of_balls(const Vec3& x, double rho_x, double gamma) const;
+};
+
+struct State {
+  const SkinModel& skin;
+  RubParameters params;
+  DT dt;
+  Samples samples;
+  std::unordered_map<TriKey, Candidate, TriKeyHash> candidates;
+  std::unordered_map<EdgeKey, std::vector<TriKey>, EdgeKeyHash> edge_triangles;  // candidates at each edge
+  std::deque<EdgeKey> front;
+  RubStats stats;
+  int current_shell = -1;
+
+  State(const SkinModel& s, const RubParameters& p) : skin(s), params(p) {}
+  bool is_far(DT::Vertex_handle v) const { return v->info() < 0; }
+};
+
+// Either side's bit: a new cell next to a surviving one does not have the mark yet.
+inline bool facet_marked(const DT::Facet& f) {
+  const DT::Cell_handle n = f.first->neighbor(f.second);
+  return ((f.first->info().bits >> f.second) & 1u) || ((n->info().bits >> n->index(f.first)) & 1u);
+}
+inline void mark_facet(const DT::Facet& f, bool on) {
+  const DT::Cell_handle n = f.first->neighbor(f.second);
+  const int j = n->index(f.first);
+  const unsigned char bi = static_cast<unsigned char>(1u << f.second), bj = static_cast<unsigned char>(1u << j);
+  unsigned char& a = f.first->info().bits;
+  unsigned char& b = n->info().bits;
+  a = on ? (a | bi) : (a & ~bi);
+  b = on ? (b | bj) : (b & ~bj);
+}
+
+// Operations of the algorithm, one source file each.
+// rub_candidates.cpp: Algorithm 2 on the star of a new sample; removal of destroyed triangles.
+void extract_candidate_triangles(State& st, DT::Vertex_handle v);
+void remove_candidate(State& st, const TriKey& key);
+bool is_candidate_facet(State& st, const DT::Facet& f, Candidate& out);
+// rub_front.cpp: front status of an edge and queueing.
+bool is_front_edge(const State& st, EdgeKey e);
+void push_front_edges_of(State& st, const TriKey& key);
+// rub_point_placement.cpp: Section 3.3, a new sample for front edge ab (false when none fits).
+bool locate_new_point(State& st, EdgeKey ab, Vec3& v, CellId& v_cell);
+// rub_cleanup.cpp: the restricted Delaunay triangles of the samples, sorted by key.
+std::vector<std::pair<TriKey, Candidate>> restricted_delaunay_triangles(State& st);
+// rub_delaunay.cpp: insertion with a hint near the front edge; returns the new vertex.
+DT::Vertex_handle insert_sample(State& st, const Vec3& x, CellId cell, DT::Cell_handle hint);
+int add_sample(State& st, const Vec3& x, CellId cell);
+
+}  // namespace skinmesh::surface::rub
