@@ -3,7 +3,6 @@
 // skin at a point z with |oz| < epsilon^2/2 rho_abc (o its circumcentre), rho_abc = min rho.
 #include <algorithm>
 #include <cmath>
-#include <unordered_set>
 
 #include "rub_state.hpp"
 
@@ -34,6 +33,8 @@ bool is_candidate_facet(State& st, const DT::Facet& f, Candidate& out) {
     if (info < 0) return false;  // a far point: never part of the skin
     id[n++] = info;
   }
+  // Sorted ids: the same triangle seen from either cell is computed bit for bit alike.
+  std::sort(id, id + 3);
   const Samples& s = st.samples;
   if (s.shell[id[0]] != s.shell[id[1]] || s.shell[id[0]] != s.shell[id[2]]) return false;
   const double rho_abc = std::min({s.rho[id[0]], s.rho[id[1]], s.rho[id[2]]});
@@ -77,27 +78,26 @@ void remove_candidate(State& st, const TriKey& key) {
     auto it = st.edge_triangles.find(e);
     if (it == st.edge_triangles.end()) continue;
     auto& list = it->second;
-    list.erase(std::remove(list.begin(), list.end(), key), list.end());
+    list.remove(key);
     if (list.empty()) st.edge_triangles.erase(it);
     else if (is_front_edge(st, e)) st.front.push_back(e);
   }
 }
 
 void extract_candidate_triangles(State& st, DT::Vertex_handle v) {
-  std::vector<DT::Cell_handle> star;
-  star.reserve(64);
+  auto& star = st.scratch_star;
+  star.clear();
   st.dt.finite_incident_cells(v, std::back_inserter(star));
   const int vid = v->info();
-  std::unordered_set<TriKey, TriKeyHash> seen;
-  seen.reserve(star.size() * 4);
   for (const DT::Cell_handle& c : star)
     for (int i = 0; i < 4; ++i) {
       const int a = c->vertex((i + 1) & 3)->info(), b = c->vertex((i + 2) & 3)->info(), d = c->vertex((i + 3) & 3)->info();
       if (a < 0 || b < 0 || d < 0) continue;
       // Triangles through v are new; only the link triangles (opposite v) can be candidates already.
       const bool through_v = a == vid || b == vid || d == vid;
+      // A triangle through v lies between two cells of the star: examine it from one of them.
+      if (through_v && &*c->neighbor(i) < &*c) continue;
       const TriKey key = tri_key(a, b, d);
-      if (through_v && !seen.insert(key).second) continue;
       Candidate cand;
       const DT::Facet f(c, i);
       // A link facet's candidate mark survives in the cell outside the carved region.
@@ -106,11 +106,11 @@ void extract_candidate_triangles(State& st, DT::Vertex_handle v) {
         mark_facet(f, true);
         st.candidates[key] = cand;
         if (!was) {
-          st.edge_triangles[edge_key(key[0], key[1])].push_back(key);
-          st.edge_triangles[edge_key(key[1], key[2])].push_back(key);
-          st.edge_triangles[edge_key(key[0], key[2])].push_back(key);
+          st.edge_triangles[edge_key(key[0], key[1])].add(key);
+          st.edge_triangles[edge_key(key[1], key[2])].add(key);
+          st.edge_triangles[edge_key(key[0], key[2])].add(key);
+          push_front_edges_of(st, key);
         }
-        push_front_edges_of(st, key);
       } else if (was) {
         mark_facet(f, false);
         remove_candidate(st, key);

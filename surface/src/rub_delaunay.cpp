@@ -7,34 +7,33 @@
 
 namespace skinmesh::surface::rub {
 
-std::uint64_t Samples::grid_key(const Vec3& x) const {
-  auto q = [&](double c) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(c / grid_h)) + (1 << 20)) & 0x1fffff; };
-  return (q(x.x()) << 42) | (q(x.y()) << 21) | q(x.z());
+std::uint64_t Samples::grid_key(std::int64_t i, std::int64_t j, std::int64_t k) const {
+  auto q = [](std::int64_t c) { return static_cast<std::uint64_t>(c + (1 << 20)) & 0x1fffff; };
+  return (q(i) << 42) | (q(j) << 21) | q(k);
 }
 
-void Samples::add_to_grid(int id) { grid[grid_key(pos[id])].push_back(id); }
+void Samples::add_to_grid(int id) {
+  const Vec3 c = pos[id] / grid_h;
+  const std::uint64_t key = grid_key(static_cast<std::int64_t>(std::floor(c.x())), static_cast<std::int64_t>(std::floor(c.y())),
+                                     static_cast<std::int64_t>(std::floor(c.z())));
+  const auto [it, fresh] = grid_head.try_emplace(key, id);
+  grid_next.push_back(fresh ? -1 : it->second);
+  it->second = id;
+}
 
 bool Samples::in_union_of_balls(const Vec3& x, double rho_x, double gamma) const {
   // rho is 1-Lipschitz, so a sample p with |x - p| < gamma rho(p) <= gamma (rho(x) + |x - p|)
   // lies within gamma rho(x) / (1 - gamma) of x: that radius bounds the search.
   const double reach = 1.01 * gamma * rho_x / (1.0 - gamma);
-  const int r = static_cast<int>(std::ceil(reach / grid_h));
-  const Vec3 base = x / grid_h;
-  const std::int64_t bx = static_cast<std::int64_t>(std::floor(base.x()));
-  const std::int64_t by = static_cast<std::int64_t>(std::floor(base.y()));
-  const std::int64_t bz = static_cast<std::int64_t>(std::floor(base.z()));
-  for (std::int64_t i = bx - r; i <= bx + r; ++i)
-    for (std::int64_t j = by - r; j <= by + r; ++j)
-      for (std::int64_t k = bz - r; k <= bz + r; ++k) {
-        const std::uint64_t key = ((static_cast<std::uint64_t>(i + (1 << 20)) & 0x1fffff) << 42) |
-                                  ((static_cast<std::uint64_t>(j + (1 << 20)) & 0x1fffff) << 21) |
-                                  (static_cast<std::uint64_t>(k + (1 << 20)) & 0x1fffff);
-        const auto it = grid.find(key);
-        if (it == grid.end()) continue;
-        for (int id : it->second) {
-          const double d2 = (pos[id] - x).squaredNorm();
+  const Vec3 lo = (x - Vec3::Constant(reach)) / grid_h, hi = (x + Vec3::Constant(reach)) / grid_h;
+  for (auto i = static_cast<std::int64_t>(std::floor(lo.x())); i <= static_cast<std::int64_t>(std::floor(hi.x())); ++i)
+    for (auto j = static_cast<std::int64_t>(std::floor(lo.y())); j <= static_cast<std::int64_t>(std::floor(hi.y())); ++j)
+      for (auto k = static_cast<std::int64_t>(std::floor(lo.z())); k <= static_cast<std::int64_t>(std::floor(hi.z())); ++k) {
+        const auto it = grid_head.find(grid_key(i, j, k));
+        if (it == grid_head.end()) continue;
+        for (int id = it->second; id >= 0; id = grid_next[id]) {
           const double rr = gamma * std::max(rho[id], rho_x);
-          if (d2 < rr * rr) return true;
+          if ((pos[id] - x).squaredNorm() < rr * rr) return true;
         }
       }
   return false;
@@ -61,11 +60,12 @@ DT::Vertex_handle insert_sample(State& st, const Vec3& x, CellId cell, DT::Cell_
   int li, lj;
   const DT::Cell_handle c = st.dt.locate(p, lt, li, lj, hint);
   if (lt == DT::VERTEX) return DT::Vertex_handle();
-  std::vector<DT::Facet> boundary, internal;
-  std::vector<DT::Cell_handle> cells;
-  boundary.reserve(64);
-  internal.reserve(128);
-  cells.reserve(64);
+  auto& boundary = st.scratch_boundary;
+  auto& internal = st.scratch_internal;
+  auto& cells = st.scratch_cells;
+  boundary.clear();
+  internal.clear();
+  cells.clear();
   st.dt.find_conflicts(p, c, std::back_inserter(boundary), std::back_inserter(cells), std::back_inserter(internal));
   // Triangles interior to the conflict region stop being Delaunay.
   for (const DT::Facet& f : internal) {

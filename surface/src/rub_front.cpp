@@ -8,11 +8,11 @@ namespace skinmesh::surface::rub {
 bool is_front_edge(const State& st, EdgeKey e) {
   const auto it = st.edge_triangles.find(e);
   if (it == st.edge_triangles.end()) return false;
-  const auto& list = it->second;
+  const EdgeTriangles& list = it->second;
   if (list.size() == 1) return true;
-  if (list.size() == 2) {
-    const Vec3& n0 = st.candidates.at(list[0]).normal;
-    const Vec3& n1 = st.candidates.at(list[1]).normal;
+  if (list.size() == 2 && list.n == 2) {
+    const Vec3& n0 = st.candidates.at(list.tri[0]).normal;
+    const Vec3& n1 = st.candidates.at(list.tri[1]).normal;
     return n0.dot(n1) < 0.0;
   }
   return false;

@@ -115,7 +115,10 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   State st(skin, params);
   if (!skin.num_balls()) throw std::invalid_argument("RUB mesher: the skin has no balls");
   const double s = skin.parameters().shrink;
-  st.samples.grid_h = params.gamma * std::sqrt(s) * skin.ball_radius(0);
+  // Grid cells as wide as the largest gamma-ball search on sphere patches: at most 8 cells a query.
+  double r_max = 0;
+  for (std::size_t i = 0; i < skin.num_balls(); ++i) r_max = std::max(r_max, std::sqrt(s) * skin.ball_radius(i));
+  st.samples.grid_h = 1.01 * params.gamma * r_max / (1.0 - params.gamma);
   insert_far_points(st);
   const std::size_t bound = params.max_insertions ? params.max_insertions : insertion_bound(skin, params.gamma);
   const std::size_t n_shells = topology.shells.size();

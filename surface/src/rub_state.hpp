@@ -71,6 +71,31 @@ struct EdgeKeyHash {
   std::size_t operator()(EdgeKey e) const { return static_cast<std::size_t>(mix64(e)); }
 };
 
+// The candidate triangles at one edge: two on a manifold surface, rarely a few more while false
+// candidates exist. Stored inline (no allocation per edge); beyond four only a count is kept,
+// which is enough to know the edge is not a front edge.
+struct EdgeTriangles {
+  std::array<TriKey, 4> tri;
+  int n = 0;
+  int overflow = 0;
+  void add(const TriKey& k) {
+    if (n < 4) tri[n++] = k;
+    else ++overflow;
+  }
+  void remove(const TriKey& k) {
+    for (int i = 0; i < n; ++i)
+      if (tri[i] == k) {
+        tri[i] = tri[--n];
+        return;
+      }
+    if (overflow > 0) --overflow;
+  }
+  std::size_t size() const { return static_cast<std::size_t>(n + overflow); }
+  bool empty() const { return size() == 0; }
+  const TriKey* begin() const { return tri.data(); }
+  const TriKey* end() const { return tri.data() + n; }
+};
+
 // A candidate surface triangle: small and restricted Delaunay (Algorithm 2).
 struct Candidate {
   Vec3 normal;  // unit, oriented out of the skin body (the skin normal at z)
@@ -87,9 +112,11 @@ struct Samples {
   std::vector<DT::Vertex_handle> vertex;
   double max_rho = 0;
 
+  // Uniform grid of samples: per occupied cell the last sample added, chained through grid_next.
   double grid_h = 1.0;
-  std::unordered_map<std::uint64_t, std::vector<int>, EdgeKeyHash> grid;
-  std::uint64_t grid_key(const Vec3& x) const;
+  std::unordered_map<std::uint64_t, int, EdgeKeyHash> grid_head;
+  std::vector<int> grid_next;
+  std::uint64_t grid_key(std::int64_t i, std::int64_t j, std::int64_t k) const;
   void add_to_grid(int id);
   // True when x lies in the open gamma-ball of some sample or a sample lies in x's gamma-ball.
   bool in_union_of_balls(const Vec3& x, double rho_x, double gamma) const;
@@ -101,10 +128,13 @@ struct State {
   DT dt;
   Samples samples;
   std::unordered_map<TriKey, Candidate, TriKeyHash> candidates;
-  std::unordered_map<EdgeKey, std::vector<TriKey>, EdgeKeyHash> edge_triangles;  // candidates at each edge
+  std::unordered_map<EdgeKey, EdgeTriangles, EdgeKeyHash> edge_triangles;  // candidates at each edge
   std::deque<EdgeKey> front;
   RubStats stats;
   int current_shell = -1;
+  // Scratch buffers reused by every insertion (allocation was a tenth of the run time).
+  std::vector<DT::Facet> scratch_boundary, scratch_internal;
+  std::vector<DT::Cell_handle> scratch_cells, scratch_star;
 
   State(const SkinModel& s, const RubParameters& p) : skin(s), params(p) {}
   bool is_far(DT::Vertex_handle v) const { return v->info() < 0; }
