@@ -19,6 +19,8 @@ void validate(const RubParameters& p) {
     throw std::invalid_argument("gamma must satisfy 0 < gamma <= epsilon/(1+epsilon) = " +
                                 std::to_string(p.epsilon / (1.0 + p.epsilon)) + " (sampling theorem), got " +
                                 std::to_string(p.gamma));
+  if (!(p.placement_factor > 1.0 && p.placement_factor <= 3.0))
+    throw std::invalid_argument("placement factor must satisfy 1 < factor <= 3, got " + std::to_string(p.placement_factor));
 }
 
 namespace rub {
@@ -59,6 +61,7 @@ std::size_t insertion_bound(const SkinModel& skin, double gamma) {
 // the edges above gamma rho for the default parameters.
 bool seed_shell(State& st, const Shell& shell) {
   const SkinModel& skin = st.skin;
+  if (shell.seed_cell < 0) return false;  // topology found no crossing for this shell
   CellId c0 = skin.locate(shell.seed, shell.seed_cell);
   const double rho0 = skin.local_length_scale(shell.seed, c0);
   if (st.samples.in_union_of_balls(shell.seed, rho0, st.params.gamma)) return false;
@@ -122,9 +125,14 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   insert_far_points(st);
   const std::size_t bound = params.max_insertions ? params.max_insertions : insertion_bound(skin, params.gamma);
   const std::size_t n_shells = topology.shells.size();
+  std::vector<std::string> res_warnings;
   for (std::size_t i = 0; i < n_shells; ++i) {
     st.current_shell = static_cast<int>(i);
     if (seed_shell(st, topology.shells[i])) ++st.stats.seeds;
+    else
+      res_warnings.push_back("shell " + std::to_string(i) + (topology.shells[i].cavity ? " (cavity)" : "") +
+                             ": no seed triangle (no seed point, or its seed lies in another shell's gamma-balls); "
+                             "the shell is missing from the mesh");
     mesh_shell(st, bound, i, n_shells);
   }
   st.stats.seconds_meshing = seconds_since(t_start);
@@ -151,6 +159,7 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   }
   st.stats.seconds_cleanup = seconds_since(t_clean);
   res.stats = st.stats;
+  res.warnings = std::move(res_warnings);
   return res;
 }
 

@@ -1,7 +1,7 @@
 // Point placement for a front edge ab (Section 3.3). The restricted Voronoi edge of ab is
 // replaced by its projection w'y' on the tangent plane at a: the line through the midpoint t of
 // ab, perpendicular to ab. m' is where the boundaries of the gamma-balls of a and b meet over
-// that line; v' = t + (1 + sqrt 3)/2 |tm'| on the side away from the candidate triangles, and v
+// that line; v' = t + placement_factor |tm'| (the paper's (1 + sqrt 3)/2) on the side away from the candidate triangles, and v
 // is v' projected onto the skin. v is rejected when it falls in the restricted union of balls.
 #include <algorithm>
 #include <cmath>
@@ -50,7 +50,7 @@ bool locate_new_point(State& st, EdgeKey ab, Vec3& v, CellId& v_cell) {
   const double ra = st.params.gamma * s.rho[a], rb = st.params.gamma * s.rho[b];
   const double x = (d * d + ra * ra - rb * rb) / (2.0 * d);
   const double h = std::sqrt(std::max(0.0, ra * ra - x * x));
-  const double offset = 0.5 * (1.0 + std::sqrt(3.0)) * h;
+  const double offset = st.params.placement_factor * h;
 
   // Away from the candidate triangles: opposite the third vertex when they all lie on one side.
   const auto& tris = it->second;

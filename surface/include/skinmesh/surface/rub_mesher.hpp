@@ -18,6 +18,9 @@ namespace skinmesh::surface {
 struct RubParameters {
   double epsilon = 0.18;  // sampling density: every skin point within epsilon rho of a sample; 0 < eps < 0.279
   double gamma = 0.15;    // gamma-ball radius factor; 0 < gamma <= epsilon / (1 + epsilon)
+  // Point placement (Section 3.3): v' = t + placement_factor |tm'| along w'y'. The paper's
+  // choice (1 + sqrt 3)/2; values nearer 1 sample more densely (must stay > 1).
+  double placement_factor = 1.3660254037844386;
   // Upper bound on sample insertions; 0 derives one from the skin's area and gamma.
   std::size_t max_insertions = 0;
   // Called now and then with (samples so far, shells done, shells in all); may be empty.
@@ -60,6 +63,7 @@ struct RubResult {
   SurfaceMesh mesh;
   SampleDelaunay delaunay;
   RubStats stats;
+  std::vector<std::string> warnings;  // e.g. a shell that could not be seeded
 };
 
 // Meshes every shell of the skin. Throws std::runtime_error when the insertion bound is hit.
