@@ -14,7 +14,30 @@ FacetPlane SkinModel::Impl::facet_plane(CellId x, CellId y, int v) const {
   const Vec3 n = e - par(x, dim(x), e);
   const double s = params.shrink;
   const Vec3 p0 = (1.0 - s) * focus[x] + s * focus[y];
-  return {n, n.dot(p0)};
+  const double nn = n.norm();
+  const Vec3 u = nn > 0.0 ? Vec3(n / nn) : Vec3::Zero();
+  return {u, u.dot(p0)};
+}
+
+void SkinModel::Impl::build_facets() {
+  const CellId n = dim_begin[4];
+  std::vector<int> count(n + 1, 0);
+  for (CellId x = 0; x < n; ++x)
+    for (int j = up_begin[x]; j < up_begin[x + 1]; ++j) {
+      ++count[x + 1];
+      ++count[up_cell[j] + 1];
+    }
+  facet_begin.assign(n + 1, 0);
+  for (CellId c = 0; c < n; ++c) facet_begin[c + 1] = facet_begin[c] + count[c + 1];
+  facets.resize(facet_begin[n]);
+  std::vector<int> fill(facet_begin.begin(), facet_begin.end() - 1);
+  for (CellId x = 0; x < n; ++x)
+    for (int j = up_begin[x]; j < up_begin[x + 1]; ++j) {
+      const CellId y = up_cell[j];
+      const FacetPlane p = facet_plane(x, y, up_vertex[j]);
+      facets[fill[x]++] = {p, y, +1.0};  // x is the lower cell: beyond means h > 0
+      facets[fill[y]++] = {p, x, -1.0};
+    }
 }
 
 CellId SkinModel::Impl::start_cell(const Vec3& x) const {
@@ -43,9 +66,7 @@ CellId SkinModel::Impl::walk(const Vec3& x, CellId start) const {
     CellId pick = -1;
     std::uint64_t pick_draw = 0;
     for_each_facet(cur, x, [&](CellId nb, const FacetPlane& p, double side) {
-      const double nn = p.normal.norm();
-      if (nn == 0.0) return;
-      const double d = side * (p.normal.dot(x) - p.offset) / nn;
+      const double d = side * (p.normal.dot(x) - p.offset);
       if (d <= 0.0) return;
       ++n_violated;
       if (d > worst) {
@@ -77,8 +98,7 @@ CellId SkinModel::locate(const Vec3& x, CellId hint) const {
 bool SkinModel::cell_contains(CellId c, const Vec3& x, double tol) const {
   bool inside = true;
   impl_->for_each_facet(c, x, [&](CellId, const FacetPlane& p, double side) {
-    const double nn = p.normal.norm();
-    if (nn > 0.0 && side * (p.normal.dot(x) - p.offset) / nn > tol) inside = false;
+    if (side * (p.normal.dot(x) - p.offset) > tol) inside = false;
   });
   return inside;
 }

@@ -166,6 +166,7 @@ SkinModel::SkinModel(const std::vector<Vec3>& centers, const std::vector<double>
         m.up_cell[slot] = c;
         m.up_vertex[slot] = m.verts[c][i];
       }
+  m.build_facets();
   // Tag CGAL cells with their tetrahedron id so point location can start the walk there.
   if (rtdim == 3)
     for (auto c = m.rt.finite_cells_begin(); c != m.rt.finite_cells_end(); ++c)

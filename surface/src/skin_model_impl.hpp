@@ -29,10 +29,17 @@ using Bare_point = RT::Bare_point;
 }  // namespace cgal
 
 // One facet of a mixed cell: the boundary between mu_X (lower) and mu_Y = mu_{X + v} (upper).
-// h(x) = normal . x - offset is > 0 on the upper side.
+// h(x) = normal . x - offset is > 0 on the upper side; normal is unit (or zero when degenerate).
 struct FacetPlane {
   Vec3 normal;
   double offset;
+};
+
+// A facet as seen from one of its two cells: side * h(x) > 0 means x lies beyond it, in neighbor.
+struct CellFacet {
+  FacetPlane plane;
+  CellId neighbor;
+  double side;
 };
 
 struct SkinModel::Impl {
@@ -59,6 +66,10 @@ struct SkinModel::Impl {
   std::vector<CellId> up_cell;
   std::vector<int> up_vertex;                   // the ball the coface adds
   std::vector<CellId> ball_cell;                // ball -> its vertex cell, -1 when hidden
+  // Facets of every cell (CSR), each plane computed once and stored in both of its cells so the
+  // two sides see bit-identical planes and the walk is consistent.
+  std::vector<int> facet_begin;
+  std::vector<CellFacet> facets;
 
   int dim(CellId c) const {
     int k = 0;
@@ -74,9 +85,9 @@ struct SkinModel::Impl {
       default: return v;
     }
   }
-  // The plane between lower cell x and upper cell y = x + ball v; both cells call this with the
-  // same arguments, so they see bit-identical planes and the walk is consistent.
+  // The plane between lower cell x and upper cell y = x + ball v.
   FacetPlane facet_plane(CellId x, CellId y, int v) const;
+  void build_facets();
 
   // Locate by walking; see skin_locate.cpp.
   CellId start_cell(const Vec3& x) const;
@@ -91,18 +102,8 @@ struct SkinModel::Impl {
 
 template <class Visit>
 void SkinModel::Impl::for_each_facet(CellId c, const Vec3& x, Visit&& visit) const {
-  const int k = dim(c);
-  if (k >= 1) {
-    for (int i = 0; i <= k; ++i) {
-      const FacetPlane p = facet_plane(down[c][i], c, verts[c][i]);
-      visit(down[c][i], p, -1.0);  // cell c is on the upper (+) side
-    }
-  }
-  for (int j = up_begin[c]; j < up_begin[c + 1]; ++j) {
-    const FacetPlane p = facet_plane(c, up_cell[j], up_vertex[j]);
-    visit(up_cell[j], p, +1.0);  // cell c is on the lower (-) side
-  }
   (void)x;
+  for (int j = facet_begin[c]; j < facet_begin[c + 1]; ++j) visit(facets[j].neighbor, facets[j].plane, facets[j].side);
 }
 
 }  // namespace skinmesh::surface
