@@ -89,14 +89,17 @@ void extract_candidate_triangles(State& st, DT::Vertex_handle v) {
   star.clear();
   st.dt.finite_incident_cells(v, std::back_inserter(star));
   const int vid = v->info();
-  for (const DT::Cell_handle& c : star)
+  const unsigned int visit = ++st.star_visit;
+  for (const DT::Cell_handle& c : star) {
+    c->info().visit = visit;
     for (int i = 0; i < 4; ++i) {
       const int a = c->vertex((i + 1) & 3)->info(), b = c->vertex((i + 2) & 3)->info(), d = c->vertex((i + 3) & 3)->info();
       if (a < 0 || b < 0 || d < 0) continue;
       // Triangles through v are new; only the link triangles (opposite v) can be candidates already.
       const bool through_v = a == vid || b == vid || d == vid;
-      // A triangle through v lies between two cells of the star: examine it from one of them.
-      if (through_v && &*c->neighbor(i) < &*c) continue;
+      // A triangle through v lies between two cells of the star: examine it from the first one
+      // scanned (star order is deterministic; addresses are not).
+      if (through_v && c->neighbor(i)->info().visit == visit) continue;
       const TriKey key = tri_key(a, b, d);
       Candidate cand;
       const DT::Facet f(c, i);
@@ -116,6 +119,7 @@ void extract_candidate_triangles(State& st, DT::Vertex_handle v) {
         remove_candidate(st, key);
       }
     }
+  }
 }
 
 }  // namespace skinmesh::surface::rub

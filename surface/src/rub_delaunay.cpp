@@ -24,7 +24,9 @@ void Samples::add_to_grid(int id) {
 bool Samples::in_union_of_balls(const Vec3& x, double rho_x, double gamma) const {
   // rho is 1-Lipschitz, so a sample p with |x - p| < gamma rho(p) <= gamma (rho(x) + |x - p|)
   // lies within gamma rho(x) / (1 - gamma) of x: that radius bounds the search.
-  const double reach = 1.01 * gamma * rho_x / (1.0 - gamma);
+  // For s != 1/2 rho jumps across mixed-cell boundaries (not Lipschitz), so the search falls back
+  // to the largest gamma-ball radius seen.
+  const double reach = lipschitz_rho ? 1.01 * gamma * rho_x / (1.0 - gamma) : gamma * std::max(rho_x, max_rho);
   const Vec3 lo = (x - Vec3::Constant(reach)) / grid_h, hi = (x + Vec3::Constant(reach)) / grid_h;
   for (auto i = static_cast<std::int64_t>(std::floor(lo.x())); i <= static_cast<std::int64_t>(std::floor(hi.x())); ++i)
     for (auto j = static_cast<std::int64_t>(std::floor(lo.y())); j <= static_cast<std::int64_t>(std::floor(hi.y())); ++j)

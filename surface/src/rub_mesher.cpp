@@ -122,6 +122,7 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   double r_max = 0;
   for (std::size_t i = 0; i < skin.num_balls(); ++i) r_max = std::max(r_max, std::sqrt(s) * skin.ball_radius(i));
   st.samples.grid_h = 1.01 * params.gamma * r_max / (1.0 - params.gamma);
+  st.samples.lipschitz_rho = s == 0.5;
   insert_far_points(st);
   const std::size_t bound = params.max_insertions ? params.max_insertions : insertion_bound(skin, params.gamma);
   const std::size_t n_shells = topology.shells.size();

@@ -23,7 +23,8 @@ using Vb = CGAL::Triangulation_vertex_base_with_info_3<int, K>;
 // Cell info: bit i set when facet i is a candidate triangle (kept in both cells of the facet),
 // so the hot path asks the triangulation, not a hash map, whether a facet is a candidate.
 struct FacetMarks {
-  unsigned char bits = 0;  // CGAL leaves cell info uninitialised; cells are recycled
+  unsigned char bits = 0;    // CGAL leaves cell info uninitialised; cells are recycled
+  unsigned int visit = 0;    // star scan that last visited the cell (see extract_candidate_triangles)
 };
 using Cb = CGAL::Triangulation_cell_base_with_info_3<FacetMarks, K,
                                                      CGAL::Delaunay_triangulation_cell_base_with_circumcenter_3<K>>;
@@ -111,6 +112,7 @@ struct Samples {
   std::vector<int> shell;
   std::vector<DT::Vertex_handle> vertex;
   double max_rho = 0;
+  bool lipschitz_rho = true;  // rho is 1-Lipschitz on the skin only for shrink s = 1/2
 
   // Uniform grid of samples: per occupied cell the last sample added, chained through grid_next.
   double grid_h = 1.0;
@@ -132,6 +134,7 @@ struct State {
   std::deque<EdgeKey> front;
   RubStats stats;
   int current_shell = -1;
+  unsigned int star_visit = 0;
   // Scratch buffers reused by every insertion (allocation was a tenth of the run time).
   std::vector<DT::Facet> scratch_boundary, scratch_internal;
   std::vector<DT::Cell_handle> scratch_cells, scratch_star;
