@@ -57,8 +57,9 @@ std::size_t insertion_bound(const SkinModel& skin, double gamma) {
 }
 
 // Seed triangle: the seed and two points a short step away in its tangent plane, projected.
-// Its side 0.22 rho keeps the circumradius (0.127 rho) well under epsilon/(1-epsilon) rho and
-// the edges above gamma rho for the default parameters.
+// Its side L must exceed gamma rho (empty gamma-balls) while its circumradius L/sqrt 3 stays below
+// epsilon/(1-epsilon) rho (a candidate): L is the geometric mean of the two bounds, each taken
+// with a margin for rho changing by up to L across the triangle (rho is 1-Lipschitz).
 bool seed_shell(State& st, const Shell& shell) {
   const SkinModel& skin = st.skin;
   if (shell.seed_cell < 0) return false;  // topology found no crossing for this shell
@@ -67,7 +68,9 @@ bool seed_shell(State& st, const Shell& shell) {
   if (st.samples.in_union_of_balls(shell.seed, rho0, st.params.gamma)) return false;
   const Vec3 n = skin.normal(shell.seed, c0);
   const Vec3 t1 = n.unitOrthogonal(), t2 = n.cross(t1);
-  const double side = std::max(0.22, 1.5 * st.params.gamma) * rho0;
+  const double eps = st.params.epsilon;
+  const double lo = 1.1 * st.params.gamma, hi = 0.9 * std::sqrt(3.0) * eps / (1.0 - eps);
+  const double side = std::sqrt(lo * hi) / (1.0 + 0.5 * std::sqrt(lo * hi)) * rho0;
   DT::Cell_handle hint = DT::Cell_handle();
   DT::Vertex_handle v0 = insert_sample(st, shell.seed, c0, hint);
   if (v0 == DT::Vertex_handle()) return false;
@@ -157,6 +160,24 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   for (auto c = st.dt.finite_cells_begin(); c != st.dt.finite_cells_end(); ++c) {
     std::array<int, 4> t{c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info()};
     if (t[0] >= 0 && t[1] >= 0 && t[2] >= 0 && t[3] >= 0) res.delaunay.tetrahedra.push_back(t);
+  }
+  // The theory promises a closed mesh per shell; say so when this sampling did not deliver one.
+  std::vector<std::size_t> shell_triangles(n_shells, 0), shell_boundary(n_shells, 0);
+  {
+    std::unordered_map<EdgeKey, int, EdgeKeyHash> edge_use;
+    for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+      ++shell_triangles[m.triangle_shell[t]];
+      for (int k = 0; k < 3; ++k) ++edge_use[edge_key(m.triangles[t][k], m.triangles[t][(k + 1) % 3])];
+    }
+    for (const auto& [e, n] : edge_use)
+      if (n != 2) ++shell_boundary[m.vertex_shell[edge_a(e)]];
+  }
+  for (std::size_t i = 0; i < n_shells; ++i) {
+    if (shell_triangles[i] == 0)
+      res_warnings.push_back("shell " + std::to_string(i) + ": no triangles");
+    else if (shell_boundary[i] > 0)
+      res_warnings.push_back("shell " + std::to_string(i) + ": " + std::to_string(shell_boundary[i]) +
+                             " edges not shared by exactly two triangles (mesh not closed)");
   }
   st.stats.seconds_cleanup = seconds_since(t_clean);
   res.stats = st.stats;
