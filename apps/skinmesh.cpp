@@ -1,14 +1,20 @@
 // skinmesh: the command-line program. One function adds each subcommand and one runs it, so
 // later subcommands (surface, volume, compare) slot in next to `info` the same way.
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
+#include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <functional>
 #include <iomanip>
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -18,11 +24,16 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli_checks.hpp"
 #include "molecule_input.hpp"
 #include "peak_memory.hpp"
 #include "progress.hpp"
+#include "stopwatch.hpp"
 #include "skinmesh/io/molecule.hpp"
+#include "skinmesh/io/surface_mesh_io.hpp"
+#include "skinmesh/surface/rub_mesher.hpp"
 #include "skinmesh/surface/skin_model.hpp"
+#include "skinmesh/surface/surface_quality.hpp"
 #include "skinmesh/surface/topology.hpp"
 #include "skinmesh/volume/volume.hpp"
 
@@ -42,6 +53,7 @@ constexpr const char* kProgram = "skinmesh";
 // Exit codes, also listed in `skinmesh --help`.
 constexpr int kExitInternalError = 1;
 constexpr int kExitInputError = 2;
+constexpr int kExitOutputError = 3;
 
 // Shells are listed one per line with their seed point up to this many; more would flood the
 // screen (probe 0 on a protein gives dozens of cavities). --json always lists them all.
@@ -189,11 +201,12 @@ Json box_json(const std::array<Vec3, 2>& box) {
   return Json{{"min", to_json(box[0])}, {"max", to_json(box[1])}};
 }
 
-Json input_json(const InfoReport& r) {
-  return Json{{"path", r.input.path},          {"format", r.format},
-              {"format_option", r.input.format}, {"keep_water", r.input.keep_water},
-              {"model", r.input.model},         {"probe", r.input.probe},
-              {"shrink", r.input.shrink}};
+// The molecule input options and the format actually read (`format_option` is --format).
+Json input_json(const MoleculeInput& input, const std::string& format_read) {
+  return Json{{"path", input.path},          {"format", format_read},
+              {"format_option", input.format}, {"keep_water", input.keep_water},
+              {"model", input.model},         {"probe", input.probe},
+              {"shrink", input.shrink}};
 }
 
 Json shells_json(const skinmesh::surface::SkinTopology& topology) {
@@ -215,7 +228,7 @@ Json info_json(const InfoReport& r) {
       {"program", kProgram},
       {"version", SKINMESH_VERSION},
       {"command", "info"},
-      {"input", input_json(r)},
+      {"input", input_json(r.input, r.format)},
       {"atoms", r.atoms_read},
       {"atom_counts",
        {{"read", r.atoms_read},
@@ -335,6 +348,476 @@ void add_info_command(CLI::App& app, Runner& selected) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// skinmesh surface
+
+struct SurfaceOptions {
+  MoleculeInput input;
+  OutputOptions output;
+  std::string mesh_path;
+  std::string report_path;  // "" = no JSON report file
+  double epsilon = 0.18;
+  double gamma = 0.15;
+  bool skip_self_intersection = false;  // --no-self-intersection-check
+};
+
+// Wall time of each phase, in seconds.
+struct SurfaceTimings {
+  double read = 0.0;
+  double model = 0.0;
+  double topology = 0.0;
+  double meshing = 0.0;
+  double quality = 0.0;  // surface_quality and the self-intersection test
+  double write = 0.0;
+  double total() const { return read + model + topology + meshing + quality + write; }
+};
+
+// Every figure `surface` reports, gathered first so text and JSON print the same numbers.
+struct SurfaceReport {
+  SurfaceOptions options;
+  std::string format;  // the molecule format actually read
+  std::size_t atoms_read = 0;
+  std::size_t atoms_with_ball = 0;
+  skinmesh::surface::SkinTopology topology;
+  skinmesh::surface::RubStats mesher;
+  skinmesh::surface::SurfaceQuality quality;
+  std::optional<bool> self_intersects;  // unset when the test was skipped
+  SurfaceTimings seconds;
+  double peak_memory_mb = 0.0;
+  std::vector<std::string> warnings;
+};
+
+// --- checks ---
+
+// The output folders must exist before the meshing starts: finding out at the end would throw
+// the whole run away.
+void check_output_folder(const std::string& path) {
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  if (!folder.empty() && !std::filesystem::is_directory(folder)) {
+    throw skinmesh::io::OutputError(path, "folder " + folder.string() + " does not exist");
+  }
+}
+
+// Shells whose triangles are missing or do not make one closed oriented manifold piece.
+std::size_t count_bad_shells(const skinmesh::surface::SurfaceQuality& quality) {
+  return static_cast<std::size_t>(std::count_if(
+      quality.shells.begin(), quality.shells.end(), [](const skinmesh::surface::ShellQuality& s) {
+        return !s.topology.genus.has_value() || s.topology.components != 1;
+      }));
+}
+
+// Sum of the shells' genera; unset when a shell has no genus (not a closed oriented manifold).
+std::optional<int> total_genus(const skinmesh::surface::SurfaceQuality& quality) {
+  int total = 0;
+  for (const skinmesh::surface::ShellQuality& shell : quality.shells) {
+    if (!shell.topology.genus) return std::nullopt;
+    total += *shell.topology.genus;
+  }
+  return total;
+}
+
+// The mesh has the skin's topology when it has one closed oriented manifold piece per shell and
+// the genera add up to b1: a compact body in R^3 has as many tunnels as its boundary has handles.
+bool matches_topology(const SurfaceReport& r) {
+  return r.quality.shells.size() == r.topology.shells.size() && count_bad_shells(r.quality) == 0 &&
+         total_genus(r.quality) == r.topology.b1;
+}
+
+bool mesh_is_sound(const SurfaceReport& r) {
+  return matches_topology(r) && r.quality.topology.vertex_manifold && r.quality.degenerate_triangles == 0 &&
+         r.self_intersects != std::optional<bool>(true);
+}
+
+// --- the pipeline ---
+
+skinmesh::io::TriangleMeshData triangle_mesh_data(const skinmesh::surface::SurfaceMesh& mesh) {
+  skinmesh::io::TriangleMeshData data;
+  data.vertices.reserve(mesh.vertices.size());
+  for (const Vec3& p : mesh.vertices) data.vertices.push_back({p.x(), p.y(), p.z()});
+  data.normals.reserve(mesh.normals.size());
+  for (const Vec3& n : mesh.normals) data.normals.push_back({n.x(), n.y(), n.z()});
+  data.local_length_scale = mesh.local_length_scale;
+  data.triangles = mesh.triangles;
+  data.shell = mesh.triangle_shell;
+  return data;
+}
+
+// Progress of the mesher on the open "meshing" line: the samples so far and the shell being
+// meshed, a few times a second. Empty (no output) when progress lines are off.
+std::function<void(std::size_t, std::size_t, std::size_t)> meshing_progress(const std::string& phase,
+                                                                             bool quiet) {
+  if (quiet || isatty(STDERR_FILENO) != 1) return {};
+  auto since_shown = std::make_shared<skinmesh::apps::Stopwatch>();
+  return [phase, since_shown](std::size_t samples, std::size_t shells_done, std::size_t shells) {
+    if (since_shown->seconds() < 0.2) return;
+    since_shown->restart();
+    const std::size_t current = std::min(shells_done + 1, shells);
+    std::fprintf(stderr, "\r%s: %s ... %zu samples (shell %zu of %zu)", kProgram, phase.c_str(), samples,
+                 current, shells);
+    std::fflush(stderr);
+  };
+}
+
+skinmesh::surface::SurfaceMesh mesh_skin(const SurfaceOptions& options,
+                                         const skinmesh::surface::SkinModel& model,
+                                         SurfaceReport& report, Progress& progress) {
+  const std::string phase = "meshing the surface";
+  skinmesh::surface::RubParameters params;
+  params.epsilon = options.epsilon;
+  params.gamma = options.gamma;
+  params.progress = meshing_progress(phase, options.output.quiet);
+  progress.begin(phase);
+  skinmesh::surface::RubResult result = skinmesh::surface::rub_mesh(model, report.topology, params);
+  report.seconds.meshing = progress.end();
+  report.mesher = result.stats;
+  for (const std::string& warning : result.warnings) {
+    if (!options.output.quiet) std::cerr << kProgram << ": warning: " << warning << '\n';
+    report.warnings.push_back(warning);
+  }
+  return std::move(result.mesh);  // the sample Delaunay triangulation is for the volume stage
+}
+
+void check_mesh(const skinmesh::surface::SurfaceMesh& mesh, const SurfaceOptions& options,
+                SurfaceReport& report, Progress& progress) {
+  progress.begin("checking the mesh");
+  report.quality = skinmesh::surface::surface_quality(mesh);
+  if (!options.skip_self_intersection) report.self_intersects = skinmesh::surface::self_intersects(mesh);
+  report.seconds.quality = progress.end();
+}
+
+SurfaceReport make_surface_report(const SurfaceOptions& options, Progress& progress) {
+  check_output_folder(options.mesh_path);
+  if (!options.report_path.empty()) check_output_folder(options.report_path);
+  SurfaceReport report;
+  report.options = options;
+
+  progress.begin("reading " + options.input.path);
+  const skinmesh::io::Molecule molecule = skinmesh::apps::read_input_molecule(options.input);
+  report.seconds.read = progress.end();
+  if (!options.output.quiet) skinmesh::apps::print_warnings(molecule, kProgram);
+  report.format = molecule.format;
+  report.atoms_read = molecule.size();
+  report.warnings = molecule.warnings;
+
+  progress.begin("building the skin model");
+  const skinmesh::surface::SkinModel model =
+      build_skin_model(molecule, atom_centres(molecule), options.input.skin_parameters());
+  report.seconds.model = progress.end();
+  report.atoms_with_ball = model.num_balls();
+
+  progress.begin("computing the topology");
+  report.topology = skinmesh::surface::compute_topology(model);
+  report.seconds.topology = progress.end();
+
+  const skinmesh::surface::SurfaceMesh mesh = mesh_skin(options, model, report, progress);
+  check_mesh(mesh, options, report, progress);
+
+  progress.begin("writing " + options.mesh_path);
+  skinmesh::io::write_surface_mesh(options.mesh_path, triangle_mesh_data(mesh));
+  report.seconds.write = progress.end();
+
+  report.peak_memory_mb = skinmesh::apps::peak_memory_mb();
+  return report;
+}
+
+// --- JSON ---
+
+// Infinite or NaN figures (an edge ratio over a zero-length edge) become null.
+Json finite_or_null(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
+
+Json optional_json(const std::optional<int>& value) { return value ? Json(*value) : Json(nullptr); }
+
+Json mesh_topology_json(const skinmesh::surface::MeshTopologyFigures& f) {
+  return Json{{"vertices", f.vertices},
+              {"edges", f.edges},
+              {"triangles", f.triangles},
+              {"components", f.components},
+              {"euler_characteristic", f.euler_characteristic},
+              {"genus", optional_json(f.genus)},
+              {"closed", f.closed},
+              {"edge_manifold", f.edge_manifold},
+              {"vertex_manifold", f.vertex_manifold},
+              {"consistently_oriented", f.consistently_oriented},
+              {"boundary_edges", f.boundary_edges},
+              {"non_manifold_edges", f.non_manifold_edges},
+              {"non_manifold_vertices", f.non_manifold_vertices},
+              {"misoriented_edges", f.misoriented_edges}};
+}
+
+Json shell_list_json(const SurfaceReport& r) {
+  Json shells = Json::array();
+  for (const skinmesh::surface::ShellQuality& q : r.quality.shells) {
+    const bool known = static_cast<std::size_t>(q.shell) < r.topology.shells.size();
+    Json shell{{"shell", q.shell}, {"cavity", known ? Json(r.topology.shells[q.shell].cavity) : Json(nullptr)}};
+    shell.update(mesh_topology_json(q.topology));
+    shell["area"] = q.area;
+    shell["volume"] = q.volume;
+    shells.push_back(std::move(shell));
+  }
+  return shells;
+}
+
+Json angles_json(const skinmesh::surface::SurfaceQuality& q) {
+  return Json{{"min", q.min_angle},
+              {"max", q.max_angle},
+              {"mean_min", q.mean_min_angle},
+              {"min_angle_histogram",
+               {{"bin_degrees", skinmesh::surface::kMinAngleBinWidth}, {"counts", q.min_angle_histogram}}},
+              {"percent_min_below_20", q.percent_min_angle_below_20},
+              {"percent_min_below_30", q.percent_min_angle_below_30}};
+}
+
+Json checks_json(const SurfaceReport& r) {
+  const auto& t = r.quality.topology;
+  return Json{{"sound", mesh_is_sound(r)},
+              {"matches_topology", matches_topology(r)},
+              {"total_genus", optional_json(total_genus(r.quality))},
+              {"closed", t.closed},
+              {"edge_manifold", t.edge_manifold},
+              {"vertex_manifold", t.vertex_manifold},
+              {"consistently_oriented", t.consistently_oriented},
+              {"self_intersects", r.self_intersects ? Json(*r.self_intersects) : Json(nullptr)},
+              {"degenerate_triangles", r.quality.degenerate_triangles},
+              {"unused_vertices", r.quality.unused_vertices}};
+}
+
+Json surface_json(const SurfaceReport& r) {
+  const auto& o = r.options;
+  const auto& t = r.topology;
+  const auto& q = r.quality;
+  return Json{
+      {"program", kProgram},
+      {"version", SKINMESH_VERSION},
+      {"command", "surface"},
+      {"input", input_json(o.input, r.format)},
+      {"options",
+       {{"epsilon", o.epsilon},
+        {"gamma", o.gamma},
+        {"output", o.mesh_path},
+        {"report", o.report_path},
+        {"self_intersection_check", !o.skip_self_intersection}}},
+      {"atoms", r.atoms_read},
+      {"atoms_with_ball", r.atoms_with_ball},
+      {"betti", Json::array({t.b0, t.b1, t.b2})},
+      {"shells", t.shells.size()},
+      {"cavities", count_cavities(t)},
+      {"vertices", q.vertices},
+      {"triangles", q.topology.triangles},
+      {"edges", q.topology.edges},
+      {"euler_characteristic", q.topology.euler_characteristic},
+      {"checks", checks_json(r)},
+      {"shell_list", shell_list_json(r)},
+      {"angles", angles_json(q)},
+      {"max_edge_ratio", finite_or_null(q.max_edge_ratio)},
+      {"surface_area", q.area},
+      {"enclosed_volume", q.volume},
+      {"mesher",
+       {{"insertions", r.mesher.insertions},
+        {"rejected_points", r.mesher.rejected_points},
+        {"front_edges_processed", r.mesher.front_edges_processed},
+        {"seeds", r.mesher.seeds}}},
+      {"seconds", r.seconds.total()},
+      {"timings",
+       {{"read", r.seconds.read},
+        {"model", r.seconds.model},
+        {"topology", r.seconds.topology},
+        {"meshing", r.seconds.meshing},
+        {"quality", r.seconds.quality},
+        {"write", r.seconds.write}}},
+      {"peak_memory_mb", r.peak_memory_mb},
+      {"warnings", r.warnings}};
+}
+
+// --- text ---
+
+const char* yes_no(bool value) { return value ? "yes" : "NO"; }
+
+// An option value as the user would type it (1.4, 0.18), not in the report's fixed notation.
+std::string option_text(double value) {
+  std::ostringstream text;
+  text << value;
+  return text.str();
+}
+
+std::string genus_text(const std::optional<int>& genus) { return genus ? std::to_string(*genus) : "-"; }
+
+void print_surface_input_lines(const SurfaceReport& r, std::ostream& out) {
+  const auto& t = r.topology;
+  label(out, "molecule") << r.options.input.path << " (" << r.format << "), " << r.atoms_read
+                         << " atoms, " << r.atoms_with_ball << " with a ball\n";
+  label(out, "skin") << "probe " << option_text(r.options.input.probe) << " A, shrink "
+                     << option_text(r.options.input.shrink) << "; betti b0 " << t.b0 << "  b1 " << t.b1
+                     << "  b2 " << t.b2 << '\n';
+  label(out, "mesher") << "epsilon " << option_text(r.options.epsilon) << ", gamma "
+                       << option_text(r.options.gamma) << "; "
+                       << r.mesher.insertions << " insertions, " << r.mesher.rejected_points
+                       << " rejected points\n";
+}
+
+void print_shell_quality_lines(const SurfaceReport& r, std::ostream& out) {
+  label(out, "mesh") << r.options.mesh_path << ": " << r.quality.vertices << " vertices, "
+                     << r.quality.topology.triangles << " triangles, " << r.quality.topology.edges
+                     << " edges\n";
+  label(out, "shells") << r.topology.shells.size() << " (" << count_cavities(r.topology) << " cavities)";
+  if (r.quality.shells.size() > kMaxShellsListed) {
+    out << ", " << count_bad_shells(r.quality) << " not a closed oriented manifold piece\n";
+    return;
+  }
+  out << '\n';
+  for (const skinmesh::surface::ShellQuality& q : r.quality.shells) {
+    const auto& f = q.topology;
+    const bool cavity = static_cast<std::size_t>(q.shell) < r.topology.shells.size() &&
+                        r.topology.shells[q.shell].cavity;
+    label(out, "") << "shell " << q.shell << (cavity ? " (cavity)" : "") << ": V " << f.vertices
+                   << ", E " << f.edges << ", F " << f.triangles << ", chi " << f.euler_characteristic
+                   << ", genus " << genus_text(f.genus) << ", pieces " << f.components << ", area "
+                   << std::setprecision(1) << q.area << " A^2, volume " << q.volume << " A^3\n";
+  }
+}
+
+void print_check_lines(const SurfaceReport& r, std::ostream& out) {
+  const auto& t = r.quality.topology;
+  label(out, "checks") << "closed " << yes_no(t.closed) << ", edge-manifold " << yes_no(t.edge_manifold)
+                       << ", vertex-manifold " << yes_no(t.vertex_manifold) << ", oriented "
+                       << yes_no(t.consistently_oriented) << ", self-intersections "
+                       << (!r.self_intersects ? "not checked" : *r.self_intersects ? "YES" : "none") << '\n';
+  label(out, "") << "total genus " << genus_text(total_genus(r.quality)) << " (skin b1 " << r.topology.b1
+                 << "): topology " << (matches_topology(r) ? "matches" : "DOES NOT MATCH") << "; "
+                 << r.quality.degenerate_triangles << " degenerate triangles, " << r.quality.unused_vertices
+                 << " unused vertices\n";
+}
+
+void print_histogram_lines(const skinmesh::surface::SurfaceQuality& q, std::ostream& out) {
+  const std::size_t triangles = std::max<std::size_t>(q.topology.triangles, 1);
+  constexpr int kBarWidth = 40;
+  for (int bin = 0; bin < skinmesh::surface::kMinAngleBins; ++bin) {
+    const std::size_t count = q.min_angle_histogram[bin];
+    const double share = static_cast<double>(count) / static_cast<double>(triangles);
+    const int lower = static_cast<int>(bin * skinmesh::surface::kMinAngleBinWidth);
+    label(out, bin == 0 ? "min angles" : "")
+        << std::setw(2) << lower << "-" << std::setw(2) << lower + 5 << " deg " << std::setw(9) << count
+        << ' ' << std::setw(5) << std::setprecision(1) << 100.0 * share << " % "
+        << std::string(static_cast<std::size_t>(std::lround(kBarWidth * share)), '#') << '\n';
+  }
+}
+
+void print_shape_lines(const skinmesh::surface::SurfaceQuality& q, std::ostream& out) {
+  label(out, "angles") << std::setprecision(2) << "min " << q.min_angle << ", max " << q.max_angle
+                       << ", mean of triangle minima " << q.mean_min_angle << " deg\n";
+  label(out, "") << "triangles with min angle < 20 deg: " << q.percent_min_angle_below_20
+                 << " %, < 30 deg: " << q.percent_min_angle_below_30 << " %\n";
+  print_histogram_lines(q, out);
+  label(out, "edge ratio") << "max " << std::setprecision(3) << q.max_edge_ratio
+                           << " (longest / shortest edge of a triangle)\n";
+  label(out, "area") << std::setprecision(2) << q.area << " A^2\n";
+  label(out, "volume") << q.volume << " A^3 (enclosed: body minus cavities)\n";
+}
+
+void print_surface_cost_lines(const SurfaceReport& r, std::ostream& out) {
+  const SurfaceTimings& s = r.seconds;
+  label(out, "time") << std::setprecision(3) << "read " << s.read << " s, model " << s.model
+                     << " s, topology " << s.topology << " s, meshing " << s.meshing << " s\n";
+  label(out, "") << "quality " << s.quality << " s, write " << s.write << " s; total " << s.total()
+                 << " s\n";
+  label(out, "peak memory") << std::setprecision(1) << r.peak_memory_mb << " MB\n";
+}
+
+void print_surface_text(const SurfaceReport& r, std::ostream& out) {
+  out << std::fixed;
+  print_surface_input_lines(r, out);
+  print_shell_quality_lines(r, out);
+  print_check_lines(r, out);
+  print_shape_lines(r.quality, out);
+  print_surface_cost_lines(r, out);
+}
+
+int run_surface(const SurfaceOptions& options) {
+  Progress progress(kProgram, options.output.quiet);
+  const SurfaceReport report = make_surface_report(options, progress);
+  const Json json = surface_json(report);
+  if (!options.report_path.empty()) skinmesh::io::write_text_file(options.report_path, json.dump(2) + "\n");
+  if (options.output.json) {
+    std::cout << json.dump(2) << '\n';
+  } else {
+    print_surface_text(report, std::cout);
+  }
+  // A broken mesh is still written (it helps to look at it) but must not pass unnoticed.
+  if (!mesh_is_sound(report)) {
+    std::cerr << kProgram << ": warning: the mesh fails its checks (see the report)\n";
+  }
+  return 0;
+}
+
+// --- options ---
+
+CLI::Validator surface_mesh_extension() {
+  return CLI::Validator(
+      [](std::string& path) -> std::string {
+        if (skinmesh::io::is_surface_mesh_path(path)) return {};
+        std::string list;
+        for (const std::string& e : skinmesh::io::surface_mesh_extensions()) list += (list.empty() ? "" : ", ") + e;
+        return "unknown surface mesh extension in '" + path + "' (supported: " + list + ")";
+      },
+      "FILE.{off,ply,stl,obj,vtp}");
+}
+
+// gamma's bound depends on epsilon, so it is checked once both are parsed, by the mesher's own
+// validate() (the single statement of the ranges).
+void check_surface_options(const SurfaceOptions& options) {
+  skinmesh::surface::RubParameters params;
+  params.epsilon = options.epsilon;
+  params.gamma = options.gamma;
+  try {
+    skinmesh::surface::validate(params);
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError(std::string("invalid --epsilon/--gamma: ") + e.what());
+  }
+  if (options.mesh_path == options.report_path) {
+    throw CLI::ValidationError("--report", "must differ from the mesh file --output");
+  }
+}
+
+void add_surface_options(CLI::App& command, SurfaceOptions& options) {
+  command.add_option("-o,--output", options.mesh_path, "Surface mesh file; its extension picks the format")
+      ->required()
+      ->check(surface_mesh_extension());
+  command
+      .add_option("--epsilon", options.epsilon,
+                  "Sampling density: every skin point lies within epsilon times the local length "
+                  "scale of a vertex; 0 < epsilon < 0.279 (smaller = finer mesh)")
+      ->check(skinmesh::apps::number_check([](double v) { return v > 0.0 && v < 0.279; }, "(0,0.279)",
+                                           "must be strictly between 0 and 0.279"))
+      ->capture_default_str();
+  command
+      .add_option("--gamma", options.gamma,
+                  "Radius factor of the mesher's empty balls; 0 < gamma <= epsilon / (1 + epsilon)")
+      ->check(skinmesh::apps::positive())
+      ->capture_default_str();
+  command.add_option("--report", options.report_path, "Also write the report as JSON to this file");
+  command.add_flag("--no-self-intersection-check", options.skip_self_intersection,
+                   "Skip the exact self-intersection test of the mesh (it takes a while on large meshes)");
+}
+
+void add_surface_command(CLI::App& app, Runner& selected) {
+  CLI::App* command = app.add_subcommand(
+      "surface",
+      "Mesh the skin surface of a molecule (restricted-union-of-balls Delaunay mesher): one closed "
+      "triangulated shell per surface component, cavities included, oriented out of the molecule; "
+      "writes the mesh and prints its quality report");
+  command->footer(
+      "Formats: .off, .ply (binary), .stl (binary), .obj, .vtp (VTK XML with point data normal, "
+      "local_length_scale and cell data shell). Lengths in Angstrom.\n"
+      "Example: skinmesh surface 2lzt.pqr -o 2lzt.vtp --report 2lzt.json");
+  auto options = std::make_shared<SurfaceOptions>();
+  skinmesh::apps::add_molecule_options(*command, options->input);
+  add_surface_options(*command, *options);
+  add_output_options(*command, options->output);
+  command->callback([options, &selected] {
+    check_surface_options(*options);
+    selected = [options] { return run_surface(*options); };
+  });
+}
+
+// ---------------------------------------------------------------------------------------------
 
 std::string version_text() {
   return std::string(kProgram) + " " + SKINMESH_VERSION +
@@ -352,6 +835,9 @@ int run_reporting_errors(const Runner& run) {
   } catch (const skinmesh::io::InputError& e) {
     print_error(e.what());
     return kExitInputError;
+  } catch (const skinmesh::io::OutputError& e) {
+    print_error(e.what());
+    return kExitOutputError;
   } catch (const std::exception& e) {
     print_error(e.what());
     return kExitInternalError;
@@ -372,13 +858,14 @@ int main(int argc, char** argv) {
       kProgram);
   app.footer(
       "Run 'skinmesh COMMAND --help' for a command's options.\n"
-      "Exit codes: 0 success, 1 internal error, 2 bad input file; others are command-line "
-      "errors.");
+      "Exit codes: 0 success, 1 internal error, 2 bad input file, 3 cannot write an output "
+      "file; others are command-line errors.");
   app.set_version_flag("--version", version_text());
   app.require_subcommand(1);
 
   Runner selected;
   add_info_command(app, selected);
+  add_surface_command(app, selected);
 
   try {
     app.parse(argc, argv);

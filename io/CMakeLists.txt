@@ -7,6 +7,16 @@ add_library(skinmesh_io
   src/read_pqr.cpp
   src/read_xyzr.cpp
   src/read_pdb_mmcif.cpp
+  src/write_surface_mesh.cpp
+  src/write_surface_atomic.cpp
+  src/write_surface_off.cpp
+  src/write_surface_obj.cpp
+  src/write_surface_ply.cpp
+  src/write_surface_stl.cpp
+  src/write_surface_vtp.cpp
 )
 target_include_directories(skinmesh_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(skinmesh_io PRIVATE skinmesh_warnings ZLIB::ZLIB)
+# VTK writes the .vtp surfaces; private, so users of skinmesh_io need no VTK headers.
+find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel CommonMisc IOXML)
+target_link_libraries(skinmesh_io PRIVATE skinmesh_warnings ZLIB::ZLIB
+                      VTK::CommonCore VTK::CommonDataModel VTK::CommonMisc VTK::IOXML)

@@ -19,3 +19,10 @@ skinmesh_test(test_skin_model test_skin_model.cpp)
 skinmesh_test(test_topology test_topology.cpp)
 set(SKINMESH_TEST_LIBS skinmesh_surface skinmesh_io CGAL::CGAL)
 skinmesh_test(test_cgal_oracle test_cgal_oracle.cpp)
+
+# Surface writers (read back with VTK's reader for .vtp) and surface quality figures.
+find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+set(SKINMESH_TEST_LIBS skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+skinmesh_test(test_surface_io test_surface_io.cpp)
+set(SKINMESH_TEST_LIBS skinmesh_surface)
+skinmesh_test(test_surface_quality test_surface_quality.cpp)

@@ -1,0 +1,73 @@
+// Writers for triangle surface meshes: OFF, binary PLY, binary STL, OBJ and VTK XML PolyData
+// (.vtp), picked by the file's extension. They take a plain mesh (no molecule, no skin model),
+// and every file is written under a temporary name in the same folder and renamed into place
+// when complete, so a reader never sees a half-written file (../shared/docs/mesh-conventions.md).
+#pragma once
+
+#include <array>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace skinmesh::io {
+
+// A triangle mesh as plain arrays. The optional arrays are either empty or have one entry per
+// vertex (normals, local_length_scale) or per triangle (shell).
+struct TriangleMeshData {
+  std::vector<std::array<double, 3>> vertices;  // Angstrom
+  std::vector<std::array<int, 3>> triangles;    // vertex indices, counter-clockwise seen from outside
+  std::vector<std::array<double, 3>> normals;   // unit normal per vertex
+  std::vector<double> local_length_scale;       // per vertex, Angstrom
+  std::vector<int> shell;                       // shell index per triangle
+};
+
+// A file could not be written. what() reads "cannot write PATH: reason".
+class OutputError : public std::runtime_error {
+ public:
+  OutputError(std::string path, const std::string& reason);
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+// The extensions write_surface_mesh understands, lower case with the dot: ".off", ".obj", ...
+const std::vector<std::string>& surface_mesh_extensions();
+
+// True when the path's extension (any case) is one of surface_mesh_extensions().
+bool is_surface_mesh_path(const std::string& path);
+
+// Writes the mesh in the format named by the path's extension (case-insensitive):
+//   .off  OFF, vertices and triangles;
+//   .ply  binary little-endian PLY, double coordinates, normals when given;
+//   .stl  binary STL, one facet normal per triangle from its vertices (single precision);
+//   .obj  Wavefront OBJ, with vn lines when normals are given;
+//   .vtp  VTK XML PolyData, binary and zlib-compressed, Float64 points, point data `normal`
+//         and `local_length_scale`, cell data `shell` (Int32), each when given.
+// Throws std::invalid_argument for an unknown extension (listing the supported ones) or a
+// malformed mesh (index out of range, optional array of the wrong size), OutputError when the
+// file cannot be written; then no file is left behind and an existing file is untouched.
+void write_surface_mesh(const std::string& path, const TriangleMeshData& mesh);
+
+// The single-format writers behind write_surface_mesh; they ignore the extension.
+void write_off(const std::string& path, const TriangleMeshData& mesh);
+void write_ply(const std::string& path, const TriangleMeshData& mesh);
+void write_stl(const std::string& path, const TriangleMeshData& mesh);
+void write_obj(const std::string& path, const TriangleMeshData& mesh);
+void write_vtp(const std::string& path, const TriangleMeshData& mesh);
+
+// Throws std::invalid_argument naming the first problem when the mesh is malformed.
+void check_triangle_mesh(const TriangleMeshData& mesh);
+
+// Calls write(temp_path) with a fresh name in path's folder, then renames the result to path.
+// When write throws, or the rename fails, the temporary file is removed and OutputError (or
+// write's own exception when it is one already) propagates. Used by every writer here and for
+// reports, so all outputs appear atomically.
+void write_atomically(const std::string& path,
+                      const std::function<void(const std::string& temp_path)>& write);
+
+// Writes text to path atomically (write_atomically with a plain file stream).
+void write_text_file(const std::string& path, const std::string& text);
+
+}  // namespace skinmesh::io

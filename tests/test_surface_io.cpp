@@ -1,0 +1,535 @@
+// Tests of the surface mesh writers (skinmesh_io): an octahedron written in every format and read
+// back (small readers here for OFF, OBJ, PLY and STL; VTK's own reader for VTP), and the atomic
+// output: failed writes leave nothing behind and never touch an existing file.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkDataArray.h>
+#include <vtkIdList.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkSmartPointer.h>
+#include <vtkType.h>
+#include <vtkXMLPolyDataReader.h>
+
+#include "skinmesh/io/surface_mesh_io.hpp"
+
+namespace io = skinmesh::io;
+namespace fs = std::filesystem;
+
+namespace {
+
+using Point = std::array<double, 3>;
+using Triangle = std::array<int, 3>;
+
+fs::path scratch_dir() {
+  fs::path dir = fs::temp_directory_path() / ("skinmesh_test_surface_io_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
+
+class ScratchCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ignored;
+    fs::remove_all(scratch_dir(), ignored);
+  }
+};
+const ::testing::Environment* const kScratchCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
+
+// A fresh empty folder per test, so leftover files are easy to spot.
+fs::path test_dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  fs::path dir = scratch_dir() / (std::string(info->test_suite_name()) + "." + info->name());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::vector<std::string> folder_entries(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir)) names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+// Octahedron with corners at +-e_i around an off-centre point, outward triangles, every optional
+// array filled with values that differ per entry.
+io::TriangleMeshData octahedron() {
+  io::TriangleMeshData m;
+  const Point c{12.5, -3.25, 0.1};
+  const Point dirs[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (int i = 0; i < 6; ++i) {
+    const Point& d = dirs[i];
+    m.vertices.push_back({c[0] + d[0], c[1] + d[1], c[2] + d[2]});
+    m.normals.push_back(d);
+    m.local_length_scale.push_back(0.7 + 0.1 * i);
+  }
+  m.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  m.shell = {0, 0, 0, 0, 1, 1, 2, 2};
+  return m;
+}
+
+io::TriangleMeshData without_optional_arrays(io::TriangleMeshData m) {
+  m.normals.clear();
+  m.local_length_scale.clear();
+  m.shell.clear();
+  return m;
+}
+
+// --- tiny readers ---
+
+struct ReadMesh {
+  std::vector<Point> vertices;
+  std::vector<Point> normals;
+  std::vector<Triangle> triangles;
+};
+
+ReadMesh read_off(const fs::path& path) {
+  std::ifstream in(path);
+  std::string magic;
+  std::size_t nv = 0, nf = 0, ne = 0;
+  in >> magic >> nv >> nf >> ne;
+  EXPECT_EQ(magic, "OFF");
+  EXPECT_EQ(ne, 0u);
+  ReadMesh m;
+  m.vertices.resize(nv);
+  for (Point& p : m.vertices) in >> p[0] >> p[1] >> p[2];
+  m.triangles.resize(nf);
+  for (Triangle& t : m.triangles) {
+    int corners = 0;
+    in >> corners >> t[0] >> t[1] >> t[2];
+    EXPECT_EQ(corners, 3);
+  }
+  EXPECT_TRUE(in) << path;
+  std::string rest;
+  in >> rest;
+  EXPECT_TRUE(rest.empty()) << "trailing text: " << rest;
+  return m;
+}
+
+// Reads v, vn and f lines; faces as "a//a" or "a" (1-based), checking normal index = vertex index.
+ReadMesh read_obj(const fs::path& path) {
+  std::ifstream in(path);
+  ReadMesh m;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream fields(line);
+    std::string tag;
+    fields >> tag;
+    if (tag == "v" || tag == "vn") {
+      Point p;
+      fields >> p[0] >> p[1] >> p[2];
+      (tag == "v" ? m.vertices : m.normals).push_back(p);
+    } else if (tag == "f") {
+      Triangle t;
+      for (int& v : t) {
+        std::string corner;
+        fields >> corner;
+        v = std::stoi(corner) - 1;
+        const auto slashes = corner.find("//");
+        if (slashes != std::string::npos) {
+          EXPECT_EQ(std::stoi(corner.substr(slashes + 2)) - 1, v);
+        }
+      }
+      m.triangles.push_back(t);
+    } else {
+      EXPECT_TRUE(tag.empty() || tag[0] == '#') << "unexpected line: " << line;
+    }
+  }
+  return m;
+}
+
+template <class T>
+T little_endian_at(const std::string& bytes, std::size_t& offset) {
+  EXPECT_LE(offset + sizeof(T), bytes.size());
+  std::uint64_t bits = 0;
+  for (std::size_t i = 0; i < sizeof(T); ++i) {
+    bits |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[offset + i])) << (8 * i);
+  }
+  offset += sizeof(T);
+  T value;
+  if constexpr (sizeof(T) == 8) {
+    std::memcpy(&value, &bits, 8);
+  } else if constexpr (sizeof(T) == 4) {
+    const auto narrow = static_cast<std::uint32_t>(bits);
+    std::memcpy(&value, &narrow, 4);
+  } else if constexpr (sizeof(T) == 2) {
+    const auto narrow = static_cast<std::uint16_t>(bits);
+    std::memcpy(&value, &narrow, 2);
+  } else {
+    const auto narrow = static_cast<std::uint8_t>(bits);
+    std::memcpy(&value, &narrow, 1);
+  }
+  return value;
+}
+
+// Reads the PLY this project writes: header lines, then double vertices (with normals when the
+// header lists nx) and uchar-counted int faces. header_out gets the header text.
+ReadMesh read_ply(const fs::path& path, std::string* header_out = nullptr) {
+  const std::string bytes = read_bytes(path);
+  const std::string end = "end_header\n";
+  const std::size_t header_end = bytes.find(end);
+  EXPECT_NE(header_end, std::string::npos);
+  const std::string header = bytes.substr(0, header_end + end.size());
+  if (header_out) *header_out = header;
+  EXPECT_EQ(header.rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
+  std::istringstream lines(header);
+  std::string line;
+  std::size_t nv = 0, nf = 0;
+  bool normals = false;
+  while (std::getline(lines, line)) {
+    if (line.rfind("element vertex ", 0) == 0) nv = std::stoul(line.substr(15));
+    if (line.rfind("element face ", 0) == 0) nf = std::stoul(line.substr(13));
+    if (line == "property double nx") normals = true;
+  }
+  ReadMesh m;
+  std::size_t offset = header.size();
+  for (std::size_t i = 0; i < nv; ++i) {
+    Point p;
+    for (double& x : p) x = little_endian_at<double>(bytes, offset);
+    m.vertices.push_back(p);
+    if (!normals) continue;
+    for (double& x : p) x = little_endian_at<double>(bytes, offset);
+    m.normals.push_back(p);
+  }
+  for (std::size_t i = 0; i < nf; ++i) {
+    EXPECT_EQ(little_endian_at<std::uint8_t>(bytes, offset), 3);
+    Triangle t;
+    for (int& v : t) v = little_endian_at<std::int32_t>(bytes, offset);
+    m.triangles.push_back(t);
+  }
+  EXPECT_EQ(offset, bytes.size());
+  return m;
+}
+
+// Binary STL: per triangle the facet normal and its corners, as floats.
+struct StlFacet {
+  std::array<float, 3> normal;
+  std::array<std::array<float, 3>, 3> corners;
+};
+
+std::vector<StlFacet> read_stl(const fs::path& path) {
+  const std::string bytes = read_bytes(path);
+  EXPECT_GE(bytes.size(), 84u);
+  EXPECT_NE(bytes.rfind("solid", 0), 0u) << "binary STL must not start with 'solid'";
+  std::size_t offset = 80;
+  const auto n = little_endian_at<std::uint32_t>(bytes, offset);
+  EXPECT_EQ(bytes.size(), 84u + 50u * n);
+  std::vector<StlFacet> facets(n);
+  for (StlFacet& f : facets) {
+    for (float& x : f.normal) x = little_endian_at<float>(bytes, offset);
+    for (auto& corner : f.corners) {
+      for (float& x : corner) x = little_endian_at<float>(bytes, offset);
+    }
+    EXPECT_EQ(little_endian_at<std::uint16_t>(bytes, offset), 0);
+  }
+  return facets;
+}
+
+vtkSmartPointer<vtkPolyData> read_vtp(const fs::path& path) {
+  vtkNew<vtkXMLPolyDataReader> reader;
+  reader->SetFileName(path.string().c_str());
+  reader->Update();
+  EXPECT_EQ(reader->GetErrorCode(), 0u);
+  return reader->GetOutput();
+}
+
+void expect_same_vertices(const std::vector<Point>& read, const std::vector<Point>& written) {
+  ASSERT_EQ(read.size(), written.size());
+  for (std::size_t i = 0; i < read.size(); ++i) EXPECT_EQ(read[i], written[i]) << "vertex " << i;
+}
+
+Point facet_normal(const io::TriangleMeshData& m, const Triangle& t) {
+  const Point& a = m.vertices[t[0]];
+  const Point& b = m.vertices[t[1]];
+  const Point& c = m.vertices[t[2]];
+  const Point u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  Point n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+  const double length = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  for (double& x : n) x /= length;
+  return n;
+}
+
+}  // namespace
+
+TEST(SurfaceMeshIo, ListsItsFormats) {
+  const std::vector<std::string> expected = {".off", ".ply", ".stl", ".obj", ".vtp"};
+  EXPECT_EQ(io::surface_mesh_extensions(), expected);
+  EXPECT_TRUE(io::is_surface_mesh_path("a/b/mesh.VTP"));
+  EXPECT_FALSE(io::is_surface_mesh_path("mesh.vtu"));
+  EXPECT_FALSE(io::is_surface_mesh_path("mesh"));
+}
+
+TEST(SurfaceMeshIo, Off) {
+  const fs::path path = test_dir() / "octa.off";
+  const io::TriangleMeshData mesh = octahedron();
+  io::write_surface_mesh(path.string(), mesh);
+  const ReadMesh read = read_off(path);
+  expect_same_vertices(read.vertices, mesh.vertices);  // shortest round-trip text: exact
+  EXPECT_EQ(read.triangles, mesh.triangles);
+}
+
+TEST(SurfaceMeshIo, ObjWithNormals) {
+  const fs::path path = test_dir() / "octa.obj";
+  const io::TriangleMeshData mesh = octahedron();
+  io::write_surface_mesh(path.string(), mesh);
+  const ReadMesh read = read_obj(path);
+  expect_same_vertices(read.vertices, mesh.vertices);
+  expect_same_vertices(read.normals, mesh.normals);
+  EXPECT_EQ(read.triangles, mesh.triangles);
+}
+
+TEST(SurfaceMeshIo, ObjWithoutNormals) {
+  const fs::path path = test_dir() / "octa.obj";
+  io::write_surface_mesh(path.string(), without_optional_arrays(octahedron()));
+  const ReadMesh read = read_obj(path);
+  EXPECT_EQ(read.vertices.size(), 6u);
+  EXPECT_TRUE(read.normals.empty());
+  EXPECT_FALSE(contains(read_bytes(path), "//"));
+  EXPECT_EQ(read.triangles, octahedron().triangles);
+}
+
+TEST(SurfaceMeshIo, BinaryPlyWithNormals) {
+  const fs::path path = test_dir() / "octa.ply";
+  const io::TriangleMeshData mesh = octahedron();
+  io::write_surface_mesh(path.string(), mesh);
+  std::string header;
+  const ReadMesh read = read_ply(path, &header);
+  EXPECT_TRUE(contains(header, "element vertex 6\n"));
+  EXPECT_TRUE(contains(header, "element face 8\n"));
+  EXPECT_TRUE(contains(header, "property list uchar int vertex_indices\n"));
+  expect_same_vertices(read.vertices, mesh.vertices);
+  expect_same_vertices(read.normals, mesh.normals);
+  EXPECT_EQ(read.triangles, mesh.triangles);
+}
+
+TEST(SurfaceMeshIo, BinaryPlyWithoutNormals) {
+  const fs::path path = test_dir() / "octa.ply";
+  io::write_surface_mesh(path.string(), without_optional_arrays(octahedron()));
+  std::string header;
+  const ReadMesh read = read_ply(path, &header);
+  EXPECT_FALSE(contains(header, "nx"));
+  expect_same_vertices(read.vertices, octahedron().vertices);
+  EXPECT_TRUE(read.normals.empty());
+}
+
+TEST(SurfaceMeshIo, BinaryStl) {
+  const fs::path path = test_dir() / "octa.stl";
+  const io::TriangleMeshData mesh = octahedron();
+  io::write_surface_mesh(path.string(), mesh);
+  const std::vector<StlFacet> facets = read_stl(path);
+  ASSERT_EQ(facets.size(), mesh.triangles.size());
+  for (std::size_t t = 0; t < facets.size(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const Point& p = mesh.vertices[mesh.triangles[t][k]];
+      for (int d = 0; d < 3; ++d) EXPECT_EQ(facets[t].corners[k][d], static_cast<float>(p[d]));
+    }
+    // The facet normal follows the triangle's orientation: outward for the octahedron.
+    const Point n = facet_normal(mesh, mesh.triangles[t]);
+    for (int d = 0; d < 3; ++d) EXPECT_NEAR(facets[t].normal[d], n[d], 1e-6);
+  }
+}
+
+TEST(SurfaceMeshIo, VtpWithArrays) {
+  const fs::path path = test_dir() / "octa.vtp";
+  const io::TriangleMeshData mesh = octahedron();
+  io::write_surface_mesh(path.string(), mesh);
+
+  const std::string xml = read_bytes(path);
+  EXPECT_TRUE(contains(xml, "type=\"PolyData\""));
+  EXPECT_TRUE(contains(xml, "compressor=\"vtkZLibDataCompressor\""));
+  EXPECT_TRUE(contains(xml, "format=\"binary\""));
+  EXPECT_FALSE(contains(xml, "format=\"ascii\""));
+
+  const vtkSmartPointer<vtkPolyData> poly = read_vtp(path);
+  ASSERT_EQ(poly->GetNumberOfPoints(), 6);
+  ASSERT_EQ(poly->GetNumberOfPolys(), 8);
+  EXPECT_EQ(poly->GetNumberOfCells(), 8);
+  EXPECT_EQ(poly->GetPoints()->GetDataType(), VTK_DOUBLE);
+  for (vtkIdType i = 0; i < 6; ++i) {
+    Point p;
+    poly->GetPoint(i, p.data());
+    EXPECT_EQ(p, mesh.vertices[i]);
+  }
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType t = 0; t < 8; ++t) {
+    poly->GetCellPoints(t, ids);
+    ASSERT_EQ(ids->GetNumberOfIds(), 3);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(ids->GetId(k), mesh.triangles[t][k]);
+  }
+
+  vtkDataArray* normal = poly->GetPointData()->GetArray("normal");
+  ASSERT_NE(normal, nullptr);
+  EXPECT_EQ(normal->GetDataType(), VTK_DOUBLE);
+  EXPECT_EQ(normal->GetNumberOfComponents(), 3);
+  EXPECT_EQ(poly->GetPointData()->GetNormals(), normal);
+  vtkDataArray* scale = poly->GetPointData()->GetArray("local_length_scale");
+  ASSERT_NE(scale, nullptr);
+  EXPECT_EQ(scale->GetDataType(), VTK_DOUBLE);
+  EXPECT_EQ(scale->GetNumberOfComponents(), 1);
+  vtkDataArray* shell = poly->GetCellData()->GetArray("shell");
+  ASSERT_NE(shell, nullptr);
+  EXPECT_EQ(shell->GetDataType(), VTK_INT);
+  EXPECT_EQ(shell->GetDataTypeSize(), 4);
+  EXPECT_EQ(poly->GetPointData()->GetNumberOfArrays(), 2);
+  EXPECT_EQ(poly->GetCellData()->GetNumberOfArrays(), 1);
+  for (vtkIdType i = 0; i < 6; ++i) {
+    for (int d = 0; d < 3; ++d) EXPECT_EQ(normal->GetComponent(i, d), mesh.normals[i][d]);
+    EXPECT_EQ(scale->GetTuple1(i), mesh.local_length_scale[i]);
+  }
+  for (vtkIdType t = 0; t < 8; ++t) EXPECT_EQ(shell->GetTuple1(t), mesh.shell[t]);
+}
+
+TEST(SurfaceMeshIo, VtpWithoutArrays) {
+  const fs::path path = test_dir() / "octa.vtp";
+  io::write_surface_mesh(path.string(), without_optional_arrays(octahedron()));
+  const vtkSmartPointer<vtkPolyData> poly = read_vtp(path);
+  EXPECT_EQ(poly->GetNumberOfPoints(), 6);
+  EXPECT_EQ(poly->GetNumberOfPolys(), 8);
+  EXPECT_EQ(poly->GetPointData()->GetNumberOfArrays(), 0);
+  EXPECT_EQ(poly->GetCellData()->GetNumberOfArrays(), 0);
+}
+
+TEST(SurfaceMeshIo, ExtensionIsCaseInsensitive) {
+  const fs::path dir = test_dir();
+  io::write_surface_mesh((dir / "OCTA.OFF").string(), octahedron());
+  EXPECT_EQ(read_off(dir / "OCTA.OFF").vertices.size(), 6u);
+}
+
+TEST(SurfaceMeshIo, UnknownExtensionListsSupportedOnes) {
+  const fs::path dir = test_dir();
+  for (const std::string name : {"mesh.vtu", "mesh", "mesh.off.gz"}) {
+    try {
+      io::write_surface_mesh((dir / name).string(), octahedron());
+      ADD_FAILURE() << "no error for " << name;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_TRUE(contains(e.what(), name)) << e.what();
+      EXPECT_TRUE(contains(e.what(), ".off, .ply, .stl, .obj, .vtp")) << e.what();
+    }
+  }
+  EXPECT_TRUE(folder_entries(dir).empty());
+}
+
+TEST(SurfaceMeshIo, MalformedMeshIsRejectedBeforeWriting) {
+  const fs::path dir = test_dir();
+  io::TriangleMeshData bad_index = octahedron();
+  bad_index.triangles[3][2] = 6;
+  io::TriangleMeshData bad_normals = octahedron();
+  bad_normals.normals.pop_back();
+  io::TriangleMeshData bad_shell = octahedron();
+  bad_shell.shell.push_back(0);
+  for (const std::string& extension : io::surface_mesh_extensions()) {
+    const std::string path = (dir / ("bad" + extension)).string();
+    EXPECT_THROW(io::write_surface_mesh(path, bad_index), std::invalid_argument) << extension;
+    EXPECT_THROW(io::write_surface_mesh(path, bad_normals), std::invalid_argument) << extension;
+    EXPECT_THROW(io::write_surface_mesh(path, bad_shell), std::invalid_argument) << extension;
+  }
+  EXPECT_TRUE(folder_entries(dir).empty());
+}
+
+TEST(SurfaceMeshIo, MissingFolderLeavesNoFile) {
+  const fs::path dir = test_dir();
+  for (const std::string& extension : io::surface_mesh_extensions()) {
+    const fs::path path = dir / "no_such_folder" / ("octa" + extension);
+    try {
+      io::write_surface_mesh(path.string(), octahedron());
+      ADD_FAILURE() << "no error for " << path;
+    } catch (const io::OutputError& e) {
+      EXPECT_EQ(e.path(), path.string());
+      EXPECT_EQ(std::string(e.what()).rfind("cannot write " + path.string() + ": ", 0), 0u) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(path));
+  }
+  EXPECT_TRUE(folder_entries(dir).empty());
+}
+
+TEST(SurfaceMeshIo, FailedRenameKeepsTheTargetAndRemovesTheTemporary) {
+  // The target is a non-empty folder: every write goes to a temporary file first, and the
+  // rename onto the folder fails.
+  const fs::path dir = test_dir();
+  for (const std::string& extension : io::surface_mesh_extensions()) {
+    const fs::path target = dir / ("taken" + extension);
+    fs::create_directory(target);
+    std::ofstream(target / "keep.txt") << "keep";
+    EXPECT_THROW(io::write_surface_mesh(target.string(), octahedron()), io::OutputError) << extension;
+    EXPECT_TRUE(fs::is_directory(target));
+    EXPECT_EQ(read_bytes(target / "keep.txt"), "keep");
+  }
+  EXPECT_EQ(folder_entries(dir).size(), io::surface_mesh_extensions().size());  // only the folders
+}
+
+TEST(SurfaceMeshIo, OverwritesAnExistingFileAndLeavesNoTemporaries) {
+  const fs::path dir = test_dir();
+  for (const std::string& extension : io::surface_mesh_extensions()) {
+    const fs::path path = dir / ("octa" + extension);
+    std::ofstream(path) << "old content";
+    io::write_surface_mesh(path.string(), octahedron());
+    EXPECT_NE(read_bytes(path), "old content") << extension;
+  }
+  std::vector<std::string> expected;
+  for (const std::string& extension : io::surface_mesh_extensions()) expected.push_back("octa" + extension);
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(folder_entries(dir), expected);
+}
+
+TEST(SurfaceMeshIo, WriteAtomicallyRemovesThePartialFile) {
+  const fs::path dir = test_dir();
+  const fs::path path = dir / "report.json";
+  std::string temp_seen;
+  try {
+    io::write_atomically(path.string(), [&temp_seen](const std::string& temp) {
+      temp_seen = temp;
+      std::ofstream(temp) << "partial";
+      throw std::runtime_error("disk on fire");
+    });
+    ADD_FAILURE() << "no error";
+  } catch (const io::OutputError& e) {
+    EXPECT_EQ(std::string(e.what()), "cannot write " + path.string() + ": disk on fire");
+  }
+  EXPECT_EQ(fs::path(temp_seen).parent_path(), dir);  // same folder: the rename is atomic
+  EXPECT_TRUE(folder_entries(dir).empty());
+}
+
+TEST(SurfaceMeshIo, WriteTextFile) {
+  const fs::path dir = test_dir();
+  io::write_text_file((dir / "a.json").string(), "{\"x\": 1}\n");
+  EXPECT_EQ(read_bytes(dir / "a.json"), "{\"x\": 1}\n");
+  EXPECT_THROW(io::write_text_file((dir / "missing" / "a.json").string(), "x"), io::OutputError);
+  EXPECT_EQ(folder_entries(dir), std::vector<std::string>{"a.json"});
+}
+
+TEST(SurfaceMeshIo, EmptyMesh) {
+  const fs::path dir = test_dir();
+  for (const std::string& extension : io::surface_mesh_extensions()) {
+    io::write_surface_mesh((dir / ("empty" + extension)).string(), io::TriangleMeshData{});
+  }
+  EXPECT_TRUE(read_off(dir / "empty.off").vertices.empty());
+  EXPECT_TRUE(read_stl(dir / "empty.stl").empty());
+  EXPECT_EQ(read_vtp(dir / "empty.vtp")->GetNumberOfPoints(), 0);
+}
