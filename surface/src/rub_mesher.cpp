@@ -56,6 +56,31 @@ std::size_t insertion_bound(const SkinModel& skin, double gamma) {
   return static_cast<std::size_t>(4.0 * area / (M_PI * std::pow(0.5 * gamma * rho_lo, 2))) + 10000;
 }
 
+// A mixed cell whose weight w_X vanishes carries a cone, not a hyperboloid, when its focus lies in
+// the cell: the skin is singular there (two balls touching tangentially, or a void shrunk to a
+// point), rho is 0 and no epsilon-sampling exists. Report it instead of meshing nonsense.
+void check_skin_is_smooth(const SkinModel& skin) {
+  for (int k = 1; k <= 3; ++k) {
+    const std::size_t first = k == 1 ? skin.num_cells(0) : k == 2 ? skin.num_cells(0) + skin.num_cells(1)
+                                                                   : skin.num_cells() - skin.num_cells(3);
+    for (std::size_t i = 0; i < skin.num_cells(k); ++i) {
+      const CellId c = static_cast<CellId>(first + i);
+      const auto v = skin.cell_vertices(c);
+      double w_scale = 0;
+      for (int j = 0; j <= k; ++j) w_scale = std::max(w_scale, std::pow(skin.ball_radius(v[j]), 2));
+      if (std::abs(skin.cell_weight(c)) > 1e-10 * w_scale) continue;
+      const Vec3 z = skin.cell_focus(c);
+      if (!skin.cell_contains(c, z, 1e-9)) continue;
+      std::string balls;
+      for (int j = 0; j <= k; ++j) balls += (j ? ", " : "") + std::to_string(v[j]);
+      throw std::runtime_error("the skin surface is singular at (" + std::to_string(z.x()) + ", " + std::to_string(z.y()) +
+                               ", " + std::to_string(z.z()) + "): balls " + balls +
+                               " meet in a single point (zero-width neck), so it has no epsilon-sampling; "
+                               "change the probe or a radius slightly");
+    }
+  }
+}
+
 // Seed triangle: the seed and two points a short step away in its tangent plane, projected.
 // Its side L must exceed gamma rho (empty gamma-balls) while its circumradius L/sqrt 3 stays below
 // epsilon/(1-epsilon) rho (a candidate): L is the geometric mean of the two bounds, each taken
@@ -120,6 +145,7 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   const auto t_start = Clock::now();
   State st(skin, params);
   if (!skin.num_balls()) throw std::invalid_argument("RUB mesher: the skin has no balls");
+  check_skin_is_smooth(skin);
   const double s = skin.parameters().shrink;
   // Grid cells as wide as the largest gamma-ball search on sphere patches: at most 8 cells a query.
   double r_max = 0;
