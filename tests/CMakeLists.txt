@@ -26,3 +26,5 @@ set(SKINMESH_TEST_LIBS skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOX
 skinmesh_test(test_surface_io test_surface_io.cpp)
 set(SKINMESH_TEST_LIBS skinmesh_surface)
 skinmesh_test(test_surface_quality test_surface_quality.cpp)
+set(SKINMESH_TEST_LIBS skinmesh_surface skinmesh_io CGAL::CGAL)
+skinmesh_test(test_rub_mesher test_rub_mesher.cpp)
