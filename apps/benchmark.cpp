@@ -1,5 +1,8 @@
 // skinmesh_bench: times building our SkinModel (and its topology) next to CGAL::Skin_surface_3
 // on the same balls, molecule by molecule, and prints a table plus the project's speed goals.
+// With --mesh it times surface meshing instead: our RUB mesher next to CGAL's skin mesher
+// (marching tetrahedra plus 1 and 2 subdivision steps) and next to a plain Delaunay
+// triangulation of our own final samples, the floor for any Delaunay-based mesher.
 //
 // Each construction runs in a forked child process that reports its wall time and peak RSS
 // through a pipe and exits: peak memory is per process, so this is the only way to get a
@@ -27,9 +30,14 @@
 #include <type_traits>
 #include <vector>
 
+#include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polyhedron_3.h>
 #include <CGAL/Skin_surface_3.h>
+#include <CGAL/Skin_surface_polyhedral_items_3.h>
 #include <CGAL/Skin_surface_traits_3.h>
+#include <CGAL/mesh_skin_surface_3.h>
+#include <CGAL/subdivide_skin_surface_mesh_3.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -38,6 +46,7 @@
 #include "progress.hpp"
 #include "skinmesh/io/molecule.hpp"
 #include "skinmesh/io/read_molecule.hpp"
+#include "skinmesh/surface/rub_mesher.hpp"
 #include "skinmesh/surface/skin_model.hpp"
 #include "skinmesh/surface/topology.hpp"
 #include "stopwatch.hpp"
@@ -89,6 +98,11 @@ struct BenchOptions {
   int repeat = 1;
   std::string json_path;
   bool quiet = false;
+  // --mesh: the surface-meshing table.
+  bool mesh = false;
+  double epsilon = skinmesh::surface::RubParameters{}.epsilon;
+  double gamma = skinmesh::surface::RubParameters{}.gamma;
+  unsigned mesh_timeout = 0;  // seconds for our mesher; 0 = no limit
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -106,12 +120,16 @@ struct ChildResult {
 };
 static_assert(std::is_trivially_copyable_v<ChildResult>);
 
-// One measured construction as the table sees it.
-struct Measurement {
+// One measured construction as the table sees it. Result is what its child sends back.
+template <class Result>
+struct BasicMeasurement {
   enum class Status { ok, failed, skipped } status = Status::skipped;
   std::string note;  // why it failed or was skipped
-  ChildResult result;
+  // The child's last checkpoint when it failed after sending one: the stages it finished.
+  bool partial = false;
+  Result result;
 };
+using Measurement = BasicMeasurement<ChildResult>;
 
 // Limits on one child. CGAL needs 0.3-0.7 MB per atom and the machine has no swap, so a
 // large molecule could otherwise drive the whole machine into the OOM killer.
@@ -120,7 +138,9 @@ struct ChildLimits {
   std::size_t memory_mb = 0;  // address space; 0 = none
 };
 
-void copy_message(ChildResult& result, const std::string& text) {
+// Every result type has a fixed-size message buffer for the failure text.
+template <class Result>
+void copy_message(Result& result, const std::string& text) {
   std::snprintf(result.message, sizeof result.message, "%s", text.c_str());
 }
 
@@ -134,15 +154,37 @@ void apply_limits(const ChildLimits& limits) {
   }
 }
 
+// A child may send its result more than once: after each finished stage (a checkpoint, ok still
+// 0) and at the end. The parent keeps the last complete copy, so a child stopped by its time
+// limit in a late stage still reports the earlier ones.
+using Checkpoint = std::function<void()>;
+template <class Result>
+using ChildWork = std::function<void(Result&, const Checkpoint&)>;
+
+template <class Result>
+bool write_result(int write_fd, const Result& result) {
+  static_assert(std::is_trivially_copyable_v<Result>);
+  const auto* bytes = reinterpret_cast<const char*>(&result);
+  std::size_t done = 0;
+  while (done < sizeof result) {
+    const ssize_t n = write(write_fd, bytes + done, sizeof result - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    done += static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
 // Child side: run the work, never let an exception escape, write the result and _exit (no
 // atexit handlers or stdio flushes of buffers inherited from the parent).
-[[noreturn]] void run_child(int write_fd, const std::function<void(ChildResult&)>& work,
-                            const ChildLimits& limits) {
+template <class Result>
+[[noreturn]] void run_child(int write_fd, const ChildWork<Result>& work, const ChildLimits& limits) {
   apply_limits(limits);
-  ChildResult result;
+  Result result;
   result.baseline_mb = skinmesh::apps::peak_memory_mb();
+  const Checkpoint checkpoint = [&] { write_result(write_fd, result); };
   try {
-    work(result);
+    work(result, checkpoint);
     result.ok = 1;
   } catch (const std::bad_alloc&) {
     copy_message(result, "out of memory");  // what() would only say "std::bad_alloc"
@@ -151,24 +193,32 @@ void apply_limits(const ChildLimits& limits) {
   } catch (...) {
     copy_message(result, "unknown exception");
   }
-  const ssize_t written = write(write_fd, &result, sizeof result);
-  _exit(written == static_cast<ssize_t>(sizeof result) ? 0 : 1);
+  _exit(write_result(write_fd, result) ? 0 : 1);
 }
 
-// Reads exactly one ChildResult, or fewer bytes when the child died before writing it.
-std::size_t read_result(int read_fd, ChildResult& result) {
-  auto* bytes = reinterpret_cast<char*>(&result);
+// Reads the child's results until it closes the pipe; keeps the last complete one. Returns
+// whether there was one.
+template <class Result>
+bool read_results(int read_fd, Result& last) {
+  Result incoming;
+  auto* bytes = reinterpret_cast<char*>(&incoming);
   std::size_t got = 0;
-  while (got < sizeof result) {
-    const ssize_t n = read(read_fd, bytes + got, sizeof result - got);
+  bool any = false;
+  for (;;) {
+    const ssize_t n = read(read_fd, bytes + got, sizeof incoming - got);
     if (n == 0) break;
     if (n < 0) {
       if (errno == EINTR) continue;
       break;
     }
     got += static_cast<std::size_t>(n);
+    if (got == sizeof incoming) {
+      last = incoming;
+      any = true;
+      got = 0;
+    }
   }
-  return got;
+  return any;
 }
 
 std::string describe_exit(int status, const ChildLimits& limits) {
@@ -182,9 +232,11 @@ std::string describe_exit(int status, const ChildLimits& limits) {
   return "exited with status " + std::to_string(WEXITSTATUS(status)) + " without a result";
 }
 
-Measurement run_isolated(const std::function<void(ChildResult&)>& work, const ChildLimits& limits) {
-  Measurement m;
-  m.status = Measurement::Status::failed;
+template <class Result>
+BasicMeasurement<Result> run_isolated(const ChildWork<Result>& work, const ChildLimits& limits) {
+  using M = BasicMeasurement<Result>;
+  M m;
+  m.status = M::Status::failed;
   int fds[2];
   if (pipe(fds) != 0) {
     m.note = std::string("pipe: ") + std::strerror(errno);
@@ -205,17 +257,19 @@ Measurement run_isolated(const std::function<void(ChildResult&)>& work, const Ch
     run_child(fds[1], work, limits);
   }
   close(fds[1]);
-  const std::size_t got = read_result(fds[0], m.result);
+  const bool any = read_results(fds[0], m.result);
   close(fds[0]);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
-  if (got != sizeof m.result) {
+  if (!any) {
     m.note = describe_exit(status, limits);
-  } else if (!m.result.ok) {
-    m.note = m.result.message;
+  } else if (m.result.ok) {
+    m.status = M::Status::ok;
   } else {
-    m.status = Measurement::Status::ok;
+    // An exception (its message) or a checkpoint followed by death (the exit status).
+    m.note = m.result.message[0] != '\0' ? std::string(m.result.message) : describe_exit(status, limits);
+    m.partial = true;
   }
   return m;
 }
@@ -234,13 +288,21 @@ void merge_repetition(Measurement& best, const Measurement& next) {
   }
 }
 
+// merge(best, next) folds one more repetition into best.
+template <class Result, class Merge>
+BasicMeasurement<Result> run_repeated(const ChildWork<Result>& work, int repeat, const ChildLimits& limits,
+                                      Merge merge) {
+  using M = BasicMeasurement<Result>;
+  M best = run_isolated(work, limits);
+  for (int i = 1; i < repeat && best.status == M::Status::ok; ++i) merge(best, run_isolated(work, limits));
+  return best;
+}
+
 Measurement run_repeated(const std::function<void(ChildResult&)>& work, int repeat,
                          const ChildLimits& limits) {
-  Measurement best = run_isolated(work, limits);
-  for (int i = 1; i < repeat && best.status == Measurement::Status::ok; ++i) {
-    merge_repetition(best, run_isolated(work, limits));
-  }
-  return best;
+  const ChildWork<ChildResult> with_checkpoint = [&](ChildResult& r, const Checkpoint&) { work(r); };
+  return run_repeated(with_checkpoint, repeat, limits,
+                      [](Measurement& best, const Measurement& next) { merge_repetition(best, next); });
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -571,6 +633,525 @@ void write_json_report(const BenchOptions& options, const std::vector<Row>& rows
 }
 
 // ---------------------------------------------------------------------------------------------
+// --mesh: the surface-meshing table.
+//
+// Per molecule, three children: our pipeline (SkinModel, topology, RUB mesher; then the plain
+// Delaunay triangulation of the final samples, timed after the mesher's peak memory is taken),
+// and CGAL's skin mesher (Skin_surface_3, marching tetrahedra, then two subdivision steps,
+// exactly what make_skin_surface_mesh_3 does, with a checkpoint after each step so a timeout in
+// the second step still reports the first).
+
+constexpr double kGoalMinAngle = 19.5;     // degrees, on every molecule
+constexpr double kGoalFloorRatio = 4.0;    // our mesher's time / Delaunay floor, every molecule
+constexpr const char* kGoalSmallMolecule = "1hpv";
+constexpr double kGoalSmallSeconds = 3.0;  // whole pipeline: model + topology + mesh
+constexpr double kGoalRateTriangles = 200000.0;
+constexpr double kGoalRateSeconds = 5.0;   // a 200,000-triangle mesh in under 5 s
+constexpr double kGoalMeshLargeSeconds = 30.0;  // achbp, whole pipeline
+constexpr double kGoalMeshLargeMb = 4096.0;
+
+using CgalPolyhedron = CGAL::Polyhedron_3<Kernel, CGAL::Skin_surface_polyhedral_items_3<CgalSkin>>;
+
+// Minimum angle and the share of angles below 20 degrees, over all angles of all triangles.
+struct Quality {
+  std::size_t triangles = 0;
+  double min_angle = 0.0;       // degrees
+  double below_20_percent = 0.0;
+};
+
+class AngleTally {
+ public:
+  void add(const Vec3& p, const Vec3& q, const Vec3& r) {
+    ++triangles_;
+    for (const auto& [a, b, c] : {std::array<const Vec3*, 3>{&p, &q, &r}, std::array<const Vec3*, 3>{&q, &r, &p},
+                                  std::array<const Vec3*, 3>{&r, &p, &q}}) {
+      const Vec3 u = *b - *a, v = *c - *a;
+      // atan2 of |u x v| and u.v stays accurate near 0 and 180 degrees, where acos does not.
+      const double degrees = std::atan2(u.cross(v).norm(), u.dot(v)) * 180.0 / M_PI;
+      min_angle_ = std::min(min_angle_, degrees);
+      if (degrees < 20.0) ++below_20_;
+    }
+  }
+  Quality quality() const {
+    Quality q;
+    q.triangles = triangles_;
+    q.min_angle = triangles_ ? min_angle_ : 0.0;
+    q.below_20_percent = triangles_ ? 100.0 * static_cast<double>(below_20_) / (3.0 * triangles_) : 0.0;
+    return q;
+  }
+
+ private:
+  std::size_t triangles_ = 0, below_20_ = 0;
+  double min_angle_ = 180.0;
+};
+
+struct RubChildResult {
+  int ok = 0;
+  double seconds_model = 0, seconds_topology = 0, seconds_mesh = 0;
+  double seconds_mesh_delaunay = 0;  // part of seconds_mesh spent inserting samples
+  double seconds_floor = 0;          // Delaunay_triangulation_3 of the final samples
+  double peak_mb = 0;                // after meshing, before the floor
+  double baseline_mb = 0;
+  std::size_t vertices = 0, shells = 0;
+  Quality quality;
+  char message[400] = {};
+};
+static_assert(std::is_trivially_copyable_v<RubChildResult>);
+
+struct CgalMeshChildResult {
+  int ok = 0;
+  int steps = -1;            // subdivision steps finished (-1: not even the coarse mesh)
+  double seconds_build = 0;  // Skin_surface_3
+  double seconds[3] = {};    // cumulative: build + marching tetrahedra (+ 1, + 2 subdivisions)
+  Quality quality[3];
+  double peak_mb = 0, baseline_mb = 0;
+  char message[400] = {};
+};
+static_assert(std::is_trivially_copyable_v<CgalMeshChildResult>);
+
+using RubMeasurement = BasicMeasurement<RubChildResult>;
+using CgalMeshMeasurement = BasicMeasurement<CgalMeshChildResult>;
+
+void mesh_ours(const Balls& balls, const skinmesh::surface::SkinParameters& skin_params,
+               const skinmesh::surface::RubParameters& rub_params, RubChildResult& result) {
+  Stopwatch clock;
+  const skinmesh::surface::SkinModel model(balls.centres, balls.atom_radii, skin_params);
+  result.seconds_model = clock.seconds();
+  clock.restart();
+  const skinmesh::surface::SkinTopology topology = skinmesh::surface::compute_topology(model);
+  result.seconds_topology = clock.seconds();
+  clock.restart();
+  const skinmesh::surface::RubResult mesh = skinmesh::surface::rub_mesh(model, topology, rub_params);
+  result.seconds_mesh = clock.seconds();
+  result.peak_mb = skinmesh::apps::peak_memory_mb();
+  result.seconds_mesh_delaunay = mesh.stats.seconds_delaunay;
+  result.vertices = mesh.mesh.vertices.size();
+  result.shells = topology.shells.size();
+  AngleTally tally;
+  for (const auto& t : mesh.mesh.triangles) {
+    tally.add(mesh.mesh.vertices[t[0]], mesh.mesh.vertices[t[1]], mesh.mesh.vertices[t[2]]);
+  }
+  result.quality = tally.quality();
+
+  // The floor: CGAL's own bulk insertion (spatial sort, then insertion) of the same points.
+  std::vector<Kernel::Point_3> points;
+  points.reserve(mesh.mesh.vertices.size());
+  for (const Vec3& p : mesh.mesh.vertices) points.emplace_back(p.x(), p.y(), p.z());
+  clock.restart();
+  CGAL::Delaunay_triangulation_3<Kernel> delaunay;
+  delaunay.insert(points.begin(), points.end());
+  result.seconds_floor = clock.seconds();
+  if (delaunay.number_of_vertices() != points.size()) throw std::runtime_error("duplicate samples");
+}
+
+Quality polyhedron_quality(const CgalPolyhedron& poly) {
+  AngleTally tally;
+  for (auto f = poly.facets_begin(); f != poly.facets_end(); ++f) {
+    std::vector<Vec3> corners;
+    auto h = f->facet_begin();
+    do {
+      const auto& p = h->vertex()->point();
+      corners.emplace_back(p.x(), p.y(), p.z());
+    } while (++h != f->facet_begin());
+    for (std::size_t k = 1; k + 1 < corners.size(); ++k) tally.add(corners[0], corners[k], corners[k + 1]);
+  }
+  return tally.quality();
+}
+
+void mesh_cgal(const std::vector<CgalWeightedPoint>& points, double shrink, CgalMeshChildResult& result,
+               const Checkpoint& checkpoint) {
+  if (points.empty()) throw std::invalid_argument("no balls");
+  Stopwatch clock;  // runs through all steps; the quality passes are taken out again
+  double untimed = 0.0;
+  const CgalSkin skin(points.begin(), points.end(), shrink, /*grow_balls=*/false);
+  result.seconds_build = clock.seconds();
+  CgalPolyhedron poly;
+  CGAL::mesh_skin_surface_3(skin, poly);
+  for (int step = 0; step <= 2; ++step) {
+    if (step > 0) CGAL::subdivide_skin_surface_mesh_3(skin, poly, 1);
+    result.seconds[step] = clock.seconds() - untimed;
+    const Stopwatch quality_clock;
+    result.quality[step] = polyhedron_quality(poly);
+    result.steps = step;
+    result.peak_mb = skinmesh::apps::peak_memory_mb();
+    checkpoint();
+    untimed += quality_clock.seconds();
+  }
+}
+
+struct MeshRow {
+  std::string name;
+  std::string path;
+  std::size_t atoms = 0;
+  std::string read_error;
+  RubMeasurement ours;
+  CgalMeshMeasurement cgal;
+};
+
+double pipeline_seconds(const RubChildResult& r) { return r.seconds_model + r.seconds_topology + r.seconds_mesh; }
+
+double floor_ratio(const MeshRow& row) {
+  if (row.ours.status != RubMeasurement::Status::ok) return std::numeric_limits<double>::quiet_NaN();
+  return row.ours.result.seconds_mesh / std::max(row.ours.result.seconds_floor, 1e-9);
+}
+
+// Fastest run of each phase, as in the skin-model table; the figures of the mesh are the same
+// in every run (the mesher is deterministic), the memory the largest.
+void merge_rub(RubMeasurement& best, const RubMeasurement& next) {
+  if (best.status != RubMeasurement::Status::ok) {
+    best = next;
+    return;
+  }
+  if (next.status != RubMeasurement::Status::ok) return;
+  RubChildResult& b = best.result;
+  const RubChildResult& n = next.result;
+  b.seconds_model = std::min(b.seconds_model, n.seconds_model);
+  b.seconds_topology = std::min(b.seconds_topology, n.seconds_topology);
+  b.seconds_mesh = std::min(b.seconds_mesh, n.seconds_mesh);
+  b.seconds_mesh_delaunay = std::min(b.seconds_mesh_delaunay, n.seconds_mesh_delaunay);
+  b.seconds_floor = std::min(b.seconds_floor, n.seconds_floor);
+  b.peak_mb = std::max(b.peak_mb, n.peak_mb);
+}
+
+void merge_cgal_mesh(CgalMeshMeasurement& best, const CgalMeshMeasurement& next) {
+  if (best.status != CgalMeshMeasurement::Status::ok) {
+    best = next;
+    return;
+  }
+  if (next.status != CgalMeshMeasurement::Status::ok) return;
+  best.result.seconds_build = std::min(best.result.seconds_build, next.result.seconds_build);
+  for (int step = 0; step <= 2; ++step) {
+    best.result.seconds[step] = std::min(best.result.seconds[step], next.result.seconds[step]);
+  }
+  best.result.peak_mb = std::max(best.result.peak_mb, next.result.peak_mb);
+}
+
+MeshRow measure_mesh_molecule(const fs::path& path, const BenchOptions& options, Progress& progress) {
+  MeshRow row;
+  row.name = molecule_name(path);
+  row.path = path.string();
+  skinmesh::io::Molecule molecule;
+  try {
+    molecule = skinmesh::io::read_molecule(row.path);
+  } catch (const std::exception& e) {
+    row.read_error = e.what();
+    return row;
+  }
+  row.atoms = molecule.size();
+  const Balls balls = balls_of(molecule);
+  const skinmesh::surface::SkinParameters skin_params{options.probe, options.shrink};
+  skinmesh::surface::RubParameters rub_params;
+  rub_params.epsilon = options.epsilon;
+  rub_params.gamma = options.gamma;
+
+  progress.begin(row.name + ": RUB mesher + Delaunay floor");
+  const ChildWork<RubChildResult> ours = [&](RubChildResult& r, const Checkpoint&) {
+    mesh_ours(balls, skin_params, rub_params, r);
+  };
+  row.ours = run_repeated(ours, options.repeat, ChildLimits{options.mesh_timeout, options.memory_limit_mb}, merge_rub);
+  progress.end();
+
+  if (options.skip_cgal) {
+    row.cgal.note = "--skip-cgal";
+  } else if (row.atoms > options.cgal_max_atoms) {
+    row.cgal.note = std::to_string(row.atoms) + " atoms > --cgal-max-atoms";
+  } else {
+    const std::vector<CgalWeightedPoint> points = cgal_balls(balls, options.probe);
+    progress.begin(row.name + ": CGAL skin mesh, 2 subdivisions");
+    const ChildWork<CgalMeshChildResult> cgal = [&](CgalMeshChildResult& r, const Checkpoint& checkpoint) {
+      mesh_cgal(points, options.shrink, r, checkpoint);
+    };
+    row.cgal = run_repeated(cgal, options.repeat, ChildLimits{options.cgal_timeout, options.memory_limit_mb},
+                            merge_cgal_mesh);
+    progress.end();
+  }
+  return row;
+}
+
+void print_mesh_header() {
+  std::printf("%-14s %6s | %8s %8s %8s %6s %6s %7s | %8s %6s | %9s %8s %6s %6s | %9s %8s %6s %6s | %s\n", "",
+              "", "RUB", "", "", "", "", "", "Delaunay", "", "CGAL 1sub", "", "", "", "CGAL 2sub", "", "", "", "");
+  std::printf("%-14s %6s | %8s %8s %8s %6s %6s %7s | %8s %6s | %9s %8s %6s %6s | %9s %8s %6s %6s | %s\n",
+              "molecule", "atoms", "mesh(s)", "total(s)", "tris", "min", "<20%", "MB", "floor(s)", "ratio",
+              "total(s)", "tris", "min", "<20%", "total(s)", "tris", "min", "<20%", "notes");
+}
+
+std::string decimal(double value, int digits) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*f", digits, value);
+  return text;
+}
+
+std::string integer_text(std::size_t n) { return std::to_string(n); }
+
+void print_mesh_row(const MeshRow& row) {
+  if (!row.read_error.empty()) {
+    std::printf("%-14s cannot read: %s\n", row.name.c_str(), row.read_error.c_str());
+    std::fflush(stdout);
+    return;
+  }
+  std::string c[16];
+  for (std::string& s : c) s = "-";
+  std::string notes;
+  if (row.ours.status == RubMeasurement::Status::ok) {
+    const RubChildResult& r = row.ours.result;
+    c[0] = decimal(r.seconds_mesh, 3);
+    c[1] = decimal(pipeline_seconds(r), 3);
+    c[2] = integer_text(r.quality.triangles);
+    c[3] = decimal(r.quality.min_angle, 2);
+    c[4] = decimal(r.quality.below_20_percent, 3);
+    c[5] = decimal(r.peak_mb, 0);
+    c[6] = decimal(r.seconds_floor, 3);
+    c[7] = decimal(floor_ratio(row), 1);
+    notes = integer_text(r.shells) + " shells, " + integer_text(r.vertices) + " vertices";
+  } else if (row.ours.status == RubMeasurement::Status::failed) {
+    c[0] = "FAIL";
+    notes = "RUB: " + row.ours.note;
+  }
+  const CgalMeshChildResult& g = row.cgal.result;
+  for (int step = 1; step <= 2; ++step) {
+    const int k = 8 + 4 * (step - 1);
+    if (row.cgal.status == CgalMeshMeasurement::Status::skipped) continue;
+    if (g.steps < step) {
+      c[k] = "FAIL";
+      continue;
+    }
+    c[k] = decimal(g.seconds[step], 2);
+    c[k + 1] = integer_text(g.quality[step].triangles);
+    c[k + 2] = decimal(g.quality[step].min_angle, 2);
+    c[k + 3] = decimal(g.quality[step].below_20_percent, 1);
+  }
+  if (row.cgal.status == CgalMeshMeasurement::Status::failed) {
+    notes += (notes.empty() ? "" : "; ") + std::string("CGAL: ") + row.cgal.note;
+  } else if (row.cgal.status == CgalMeshMeasurement::Status::skipped && !row.cgal.note.empty()) {
+    notes += (notes.empty() ? "" : "; ") + std::string("CGAL skipped: ") + row.cgal.note;
+  }
+  std::printf("%-14s %6zu | %8s %8s %8s %6s %6s %7s | %8s %6s | %9s %8s %6s %6s | %9s %8s %6s %6s | %s\n",
+              row.name.c_str(), row.atoms, c[0].c_str(), c[1].c_str(), c[2].c_str(), c[3].c_str(), c[4].c_str(),
+              c[5].c_str(), c[6].c_str(), c[7].c_str(), c[8].c_str(), c[9].c_str(), c[10].c_str(), c[11].c_str(),
+              c[12].c_str(), c[13].c_str(), c[14].c_str(), c[15].c_str(), notes.c_str());
+  std::fflush(stdout);
+}
+
+// Goals of the meshing table. A goal over "every molecule" is met only when every molecule of
+// the run was measured; a goal about one molecule is not checked when it is not in the run.
+struct MeshGoals {
+  GoalCheck min_angle, floor_ratio, small, rate, large;
+};
+
+MeshGoals check_mesh_goals(const std::vector<MeshRow>& rows) {
+  MeshGoals goals;
+  char text[200];
+  {
+    double worst = HUGE_VAL, worst_ratio = 0.0;
+    std::string worst_name, worst_ratio_name, missing;
+    std::size_t measured = 0;
+    for (const MeshRow& row : rows) {
+      if (row.ours.status != RubMeasurement::Status::ok) {
+        missing += " " + row.name;
+        continue;
+      }
+      ++measured;
+      if (row.ours.result.quality.min_angle < worst) {
+        worst = row.ours.result.quality.min_angle;
+        worst_name = row.name;
+      }
+      if (floor_ratio(row) > worst_ratio) {
+        worst_ratio = floor_ratio(row);
+        worst_ratio_name = row.name;
+      }
+    }
+    goals.min_angle.checked = goals.floor_ratio.checked = measured > 0;
+    goals.min_angle.met = measured > 0 && missing.empty() && worst >= kGoalMinAngle;
+    goals.floor_ratio.met = measured > 0 && missing.empty() && worst_ratio <= kGoalFloorRatio;
+    std::snprintf(text, sizeof text, "smallest %.2f deg (%s) over %zu molecules", worst, worst_name.c_str(),
+                  measured);
+    goals.min_angle.detail = measured ? text : "no molecule meshed";
+    std::snprintf(text, sizeof text, "largest mesh/floor %.2fx (%s) over %zu molecules", worst_ratio,
+                  worst_ratio_name.c_str(), measured);
+    goals.floor_ratio.detail = measured ? text : "no molecule meshed";
+    if (!missing.empty()) {
+      goals.min_angle.detail += "; not meshed:" + missing;
+      goals.floor_ratio.detail += "; not meshed:" + missing;
+    }
+  }
+  goals.small.detail = std::string(kGoalSmallMolecule) + " not in this run";
+  goals.large.detail = std::string(kGoalLargeMolecule) + " not in this run";
+  goals.rate.detail = "no mesh of >= 200,000 triangles in this run";
+  std::string rate_detail;
+  for (const MeshRow& row : rows) {
+    if (row.name == kGoalSmallMolecule || row.name == kGoalLargeMolecule) {
+      GoalCheck& goal = row.name == kGoalSmallMolecule ? goals.small : goals.large;
+      goal.checked = true;
+      if (row.ours.status != RubMeasurement::Status::ok) {
+        goal.met = false;
+        goal.detail = row.name + ": " + (row.ours.note.empty() ? "not meshed" : row.ours.note);
+        continue;
+      }
+      const RubChildResult& r = row.ours.result;
+      if (row.name == kGoalSmallMolecule) {
+        goal.met = pipeline_seconds(r) < kGoalSmallSeconds;
+        std::snprintf(text, sizeof text, "%s model + topology + mesh %.3f s (mesh alone %.3f s)", row.name.c_str(),
+                      pipeline_seconds(r), r.seconds_mesh);
+      } else {
+        goal.met = pipeline_seconds(r) < kGoalMeshLargeSeconds && r.peak_mb <= kGoalMeshLargeMb;
+        std::snprintf(text, sizeof text, "%s model + topology + mesh %.2f s, peak %.0f MB", row.name.c_str(),
+                      pipeline_seconds(r), r.peak_mb);
+      }
+      goal.detail = text;
+    }
+    // Meshing rate, judged on every mesh at least as large as the goal's: the time scaled to
+    // 200,000 triangles.
+    if (row.ours.status == RubMeasurement::Status::ok && row.ours.result.quality.triangles >= kGoalRateTriangles) {
+      const RubChildResult& r = row.ours.result;
+      const double scaled = pipeline_seconds(r) * kGoalRateTriangles / static_cast<double>(r.quality.triangles);
+      if (!goals.rate.checked) goals.rate.met = true;
+      goals.rate.checked = true;
+      goals.rate.met = goals.rate.met && scaled < kGoalRateSeconds;
+      std::snprintf(text, sizeof text, "%s%s %.2f s per 200,000 triangles (%zu in %.2f s)",
+                    rate_detail.empty() ? "" : "; ", row.name.c_str(), scaled, r.quality.triangles,
+                    pipeline_seconds(r));
+      rate_detail += text;
+    }
+  }
+  if (goals.rate.checked) goals.rate.detail = rate_detail;
+  return goals;
+}
+
+void print_mesh_goals(const MeshGoals& g) {
+  std::printf("\ngoals (RUB mesher; 'total' = model + topology + mesh):\n");
+  std::printf("  min angle >= %g deg on every molecule: %s -- %s\n", kGoalMinAngle, verdict(g.min_angle),
+              g.min_angle.detail.c_str());
+  std::printf("  mesh time within %gx of the Delaunay floor on every molecule: %s -- %s\n", kGoalFloorRatio,
+              verdict(g.floor_ratio), g.floor_ratio.detail.c_str());
+  std::printf("  %s total under %g s: %s -- %s\n", kGoalSmallMolecule, kGoalSmallSeconds, verdict(g.small),
+              g.small.detail.c_str());
+  std::printf("  a 200,000-triangle mesh under %g s: %s -- %s\n", kGoalRateSeconds, verdict(g.rate),
+              g.rate.detail.c_str());
+  std::printf("  %s total under %g s within %g MB: %s -- %s\n", kGoalLargeMolecule, kGoalMeshLargeSeconds,
+              kGoalMeshLargeMb, verdict(g.large), g.large.detail.c_str());
+}
+
+Json quality_json(const Quality& q) {
+  return Json{{"triangles", q.triangles}, {"min_angle_deg", q.min_angle}, {"angles_below_20_percent", q.below_20_percent}};
+}
+
+template <class Result>
+Json status_json(const BasicMeasurement<Result>& m) {
+  static const char* const names[] = {"ok", "failed", "skipped"};
+  Json j{{"status", names[static_cast<int>(m.status)]}};
+  if (!m.note.empty()) j["note"] = m.note;
+  return j;
+}
+
+Json mesh_row_json(const MeshRow& row) {
+  Json j{{"molecule", row.name}, {"path", row.path}, {"atoms", row.atoms}};
+  if (!row.read_error.empty()) {
+    j["read_error"] = row.read_error;
+    return j;
+  }
+  Json ours = status_json(row.ours);
+  if (row.ours.status == RubMeasurement::Status::ok) {
+    const RubChildResult& r = row.ours.result;
+    ours["seconds_model"] = r.seconds_model;
+    ours["seconds_topology"] = r.seconds_topology;
+    ours["seconds_mesh"] = r.seconds_mesh;
+    ours["seconds_mesh_delaunay_insertion"] = r.seconds_mesh_delaunay;
+    ours["seconds_total"] = pipeline_seconds(r);
+    ours["peak_memory_mb"] = r.peak_mb;
+    ours["baseline_memory_mb"] = r.baseline_mb;
+    ours["vertices"] = r.vertices;
+    ours["shells"] = r.shells;
+    ours["quality"] = quality_json(r.quality);
+    ours["delaunay_floor_seconds"] = r.seconds_floor;
+    ours["mesh_over_floor"] = floor_ratio(row);
+  }
+  j["rub"] = ours;
+  Json cgal = status_json(row.cgal);
+  if (row.cgal.status != CgalMeshMeasurement::Status::skipped && row.cgal.result.steps >= 0) {
+    const CgalMeshChildResult& g = row.cgal.result;
+    cgal["seconds_skin_surface_3"] = g.seconds_build;
+    cgal["peak_memory_mb"] = g.peak_mb;
+    Json steps = Json::array();
+    for (int step = 0; step <= g.steps; ++step) {
+      Json s = quality_json(g.quality[step]);
+      s["subdivisions"] = step;
+      s["seconds_total"] = g.seconds[step];
+      steps.push_back(s);
+    }
+    cgal["steps"] = steps;
+  }
+  j["cgal_skin_mesh"] = cgal;
+  return j;
+}
+
+void write_mesh_json_report(const BenchOptions& options, const std::vector<MeshRow>& rows) {
+  if (options.json_path.empty()) return;
+  Json table = Json::array();
+  for (const MeshRow& row : rows) table.push_back(mesh_row_json(row));
+  const MeshGoals g = check_mesh_goals(rows);
+  const Json json{{"program", kProgram},
+                  {"version", SKINMESH_VERSION},
+                  {"mode", "mesh"},
+                  {"options",
+                   {{"directory", options.directory},
+                    {"probe", options.probe},
+                    {"shrink", options.shrink},
+                    {"epsilon", options.epsilon},
+                    {"gamma", options.gamma},
+                    {"repeat", options.repeat},
+                    {"skip_cgal", options.skip_cgal},
+                    {"cgal_max_atoms", options.cgal_max_atoms},
+                    {"cgal_timeout_seconds", options.cgal_timeout},
+                    {"mesh_timeout_seconds", options.mesh_timeout},
+                    {"memory_limit_mb", options.memory_limit_mb}}},
+                  {"rows", table},
+                  {"goals",
+                   {{"min_angle_19_5", goal_json(g.min_angle)},
+                    {"within_4x_delaunay_floor", goal_json(g.floor_ratio)},
+                    {"1hpv_under_3s", goal_json(g.small)},
+                    {"200k_triangles_under_5s", goal_json(g.rate)},
+                    {"achbp_under_30s_4GB", goal_json(g.large)}}}};
+  const std::string temporary = options.json_path + ".tmp";
+  {
+    std::ofstream out(temporary);
+    out << json.dump(2) << '\n';
+    if (!out) throw std::runtime_error("cannot write " + temporary);
+  }
+  fs::rename(temporary, options.json_path);
+}
+
+int run_mesh_bench(const BenchOptions& options) {
+  std::vector<fs::path> paths;
+  for (const std::string& given : options.molecules) paths.push_back(resolve_molecule(given, options.directory));
+  skinmesh::surface::RubParameters rub_params;
+  rub_params.epsilon = options.epsilon;
+  rub_params.gamma = options.gamma;
+  skinmesh::surface::validate(rub_params);  // fail before any child runs
+  Progress progress(kProgram, options.quiet);
+  std::printf("%s %s --mesh: probe %g A, shrink %g, epsilon %g, gamma %g, repeat %d (fastest kept); each "
+              "construction in its own process, MB = its peak RSS\n"
+              "RUB mesh = rub_mesh() alone, total = SkinModel + topology + rub_mesh(); Delaunay floor = "
+              "CGAL Delaunay_triangulation_3 of our final samples (bulk insertion), ratio = mesh / floor;\n"
+              "CGAL = Skin_surface_3 + mesh_skin_surface_3 + n subdivision steps (make_skin_surface_mesh_3), "
+              "on the same balls; min = minimum angle (deg), <20%% = share of angles below 20 deg\n\n",
+              kProgram, SKINMESH_VERSION, options.probe, options.shrink, options.epsilon, options.gamma,
+              options.repeat);
+  print_mesh_header();
+  std::vector<MeshRow> rows;
+  for (const fs::path& path : paths) {
+    rows.push_back(measure_mesh_molecule(path, options, progress));
+    print_mesh_row(rows.back());
+    write_mesh_json_report(options, rows);
+  }
+  print_mesh_goals(check_mesh_goals(rows));
+  const bool all_meshed = std::all_of(rows.begin(), rows.end(), [](const MeshRow& row) {
+    return row.read_error.empty() && row.ours.status == RubMeasurement::Status::ok;
+  });
+  return all_meshed ? 0 : 1;
+}
+
+// ---------------------------------------------------------------------------------------------
 
 void add_bench_options(CLI::App& app, BenchOptions& options) {
   app.add_option("MOLECULE", options.molecules,
@@ -601,6 +1182,14 @@ void add_bench_options(CLI::App& app, BenchOptions& options) {
       ->capture_default_str();
   app.add_option("--json", options.json_path, "Also write the table as JSON to this file");
   app.add_flag("-q,--quiet", options.quiet, "No progress lines on stderr");
+  app.add_flag("--mesh", options.mesh,
+               "Surface-meshing table instead: our RUB mesher vs CGAL's skin mesher (1 and 2 "
+               "subdivisions) vs a plain Delaunay triangulation of our samples");
+  app.add_option("--epsilon", options.epsilon, "--mesh: RUB sampling density epsilon")->capture_default_str();
+  app.add_option("--gamma", options.gamma, "--mesh: RUB gamma-ball factor")->capture_default_str();
+  app.add_option("--mesh-timeout", options.mesh_timeout,
+                 "--mesh: stop our mesher after this many seconds (0 = no limit)")
+      ->capture_default_str();
 }
 
 int run_bench(const BenchOptions& options) {
@@ -637,7 +1226,9 @@ int main(int argc, char** argv) {
   app.footer(
       "CGAL's Skin_surface_3 is slow: about 9 s for 2lzt (2,000 atoms) and 60 s for 5,500 atoms; "
       "achbp (16,000 atoms) may take several minutes. Leave it out with --skip-cgal or "
-      "--cgal-max-atoms N. Exit code 1 when a molecule could not be read or our model failed.");
+      "--cgal-max-atoms N. CGAL's skin mesher (--mesh) adds marching tetrahedra and subdivision: "
+      "about 18 s for 1hpv before subdivision. Exit code 1 when a molecule could not be read or our "
+      "model (or, with --mesh, our mesher) failed.");
   BenchOptions options;
   add_bench_options(app, options);
   try {
@@ -646,7 +1237,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
-    return run_bench(options);
+    return options.mesh ? run_mesh_bench(options) : run_bench(options);
   } catch (const std::exception& e) {
     std::cerr << kProgram << ": error: " << e.what() << '\n';
     return 2;
