@@ -884,6 +884,13 @@ std::string decimal(double value, int digits) {
 
 std::string integer_text(std::size_t n) { return std::to_string(n); }
 
+// CGAL's marching-tetrahedra triangles reach 1e-5 degrees; two decimals would print them as 0.
+std::string angle_text(double degrees) {
+  char text[32];
+  std::snprintf(text, sizeof text, degrees >= 0.01 || degrees == 0.0 ? "%.2f" : "%.0e", degrees);
+  return text;
+}
+
 void print_mesh_row(const MeshRow& row) {
   if (!row.read_error.empty()) {
     std::printf("%-14s cannot read: %s\n", row.name.c_str(), row.read_error.c_str());
@@ -898,7 +905,7 @@ void print_mesh_row(const MeshRow& row) {
     c[0] = decimal(r.seconds_mesh, 3);
     c[1] = decimal(pipeline_seconds(r), 3);
     c[2] = integer_text(r.quality.triangles);
-    c[3] = decimal(r.quality.min_angle, 2);
+    c[3] = angle_text(r.quality.min_angle);
     c[4] = decimal(r.quality.below_20_percent, 3);
     c[5] = decimal(r.peak_mb, 0);
     c[6] = decimal(r.seconds_floor, 3);
@@ -918,7 +925,7 @@ void print_mesh_row(const MeshRow& row) {
     }
     c[k] = decimal(g.seconds[step], 2);
     c[k + 1] = integer_text(g.quality[step].triangles);
-    c[k + 2] = decimal(g.quality[step].min_angle, 2);
+    c[k + 2] = angle_text(g.quality[step].min_angle);
     c[k + 3] = decimal(g.quality[step].below_20_percent, 1);
   }
   if (row.cgal.status == CgalMeshMeasurement::Status::failed) {

@@ -8,8 +8,12 @@
 //    bound arcsin(gamma (1 - eps) / (2 eps));
 //  - accuracy: a single atom against the exact sphere, and molecules against CGAL's skin mesher;
 //  - behaviour: determinism, parameter validation, degenerate inputs (run in a forked child so a
-//    hang becomes a failure instead of a stuck suite).
-// Per-molecule figures are printed on stdout for the reports.
+//    hang becomes a failure instead of a stuck suite);
+//  - the checks themselves: each one fails on a mesh broken on purpose (RubMesherChecks).
+// Per-molecule figures are printed on stdout for the reports. RubMesherProbe0 (lysozyme with
+// probe 0: 64 shells, about 600,000 triangles) takes about two minutes on its own; the rest about
+// half a minute. Leave it out with --gtest_filter=-RubMesherProbe0.*.
+#include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
 #include <poll.h>
@@ -38,6 +42,7 @@
 #include <csignal>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -1185,6 +1190,126 @@ TEST(RubMesherProbe0, LysozymeEveryVoidIsAClosedShell) {
   for (std::size_t i = 0; i < voids.size() && i < 5; ++i) std::cout << " " << voids[i].first << "/" << voids[i].second;
   std::cout << "\n";
   print_row("2lzt probe 0", atoms.centers.size(), m, s);
+}
+
+// =============================================================================================
+// The checks themselves: each must fail on a mesh broken in the way it guards against. The
+// failures check_mesh reports are intercepted and their messages searched.
+
+namespace {
+
+std::string failures_of(const std::function<void()>& run) {
+  ::testing::TestPartResultArray results;
+  {
+    const ::testing::ScopedFakeTestPartResultReporter reporter(
+        ::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &results);
+    run();
+  }
+  std::string all;
+  for (int i = 0; i < results.size(); ++i) all += std::string(results.GetTestPartResult(i).message()) + "\n";
+  return all;
+}
+
+}  // namespace
+
+TEST(RubMesherChecks, EachCheckFailsOnABrokenMesh) {
+  Atoms one;
+  const Vec3 centre(1.0, 2.0, -3.0);
+  one.add(centre, 1.6);
+  const double radius = std::sqrt(kShrink) * std::sqrt(2.0) * (1.6 + kProbe);
+  const RubParameters rp;
+  const Meshed m = mesh_atoms(one, default_skin(), rp);
+  const SurfaceMesh& good = m.result.mesh;
+  auto on_sphere = [&](const Vec3& x) { return Vec3(centre + radius * (x - centre).normalized()); };
+  auto failures = [&](const SurfaceMesh& mesh, bool full = true) {
+    return failures_of([&] { check_mesh(m.skin, m.topo, mesh, rp, "broken", CheckOptions{full, false}); });
+  };
+  struct Case {
+    std::string what;
+    SurfaceMesh mesh;
+    std::vector<std::string> expected;  // substrings of the failure messages
+  };
+  std::vector<Case> cases;
+  {
+    Case c{"one triangle removed", good, {"edges not shared by exactly two triangles",
+                                          "restricted Delaunay facets missing from the mesh",
+                                          "total Euler characteristic"}};
+    c.mesh.triangles.pop_back();
+    c.mesh.triangle_shell.pop_back();
+    cases.push_back(c);
+  }
+  {
+    Case c{"one triangle flipped", good, {"edges traversed the same way", "disagrees with a vertex's skin normal"}};
+    std::swap(c.mesh.triangles[0][1], c.mesh.triangles[0][2]);
+    cases.push_back(c);
+  }
+  {
+    Case c{"all triangles flipped", good, {"oriented into the body"}};
+    for (Triangle& t : c.mesh.triangles) std::swap(t[1], t[2]);
+    cases.push_back(c);
+  }
+  {
+    Case c{"a vertex 3e-7 A off the skin", good, {"farther than 1e-9 A from the skin"}};
+    c.mesh.vertices[0] = centre + (radius + 3e-7) * (c.mesh.vertices[0] - centre).normalized();
+    cases.push_back(c);
+  }
+  {
+    Case c{"a gamma-ball three times too large", good, {"inside each other's gamma-ball"}};
+    c.mesh.local_length_scale[0] *= 3.0;
+    cases.push_back(c);
+  }
+  {
+    // Flip the edge shared by triangle 0 and its neighbour across edge (t0[0], t0[1]).
+    Case c{"one edge flipped", good, {"not Delaunay facets"}};
+    const Triangle t0 = c.mesh.triangles[0];
+    for (std::size_t t = 1; t < c.mesh.triangles.size(); ++t) {
+      const Triangle& u = c.mesh.triangles[t];
+      for (int k = 0; k < 3; ++k) {
+        if (u[k] == t0[1] && u[(k + 1) % 3] == t0[0]) {
+          const int a = t0[0], b = t0[1], cc = t0[2], d = u[(k + 2) % 3];
+          c.mesh.triangles[0] = {cc, a, d};
+          c.mesh.triangles[t] = {cc, d, b};
+        }
+      }
+    }
+    cases.push_back(c);
+  }
+  {
+    // A vertex slid along the sphere most of the way to a neighbour: short edges, small angles.
+    Case c{"a vertex slid next to its neighbour", good, {"minimum angle", "inside each other's gamma-ball"}};
+    const Triangle t0 = c.mesh.triangles[0];
+    c.mesh.vertices[t0[0]] = on_sphere(c.mesh.vertices[t0[0]] + 0.9 * (c.mesh.vertices[t0[1]] - c.mesh.vertices[t0[0]]));
+    c.mesh.normals[t0[0]] = (c.mesh.vertices[t0[0]] - centre).normalized();
+    cases.push_back(c);
+  }
+  {
+    // A vertex pushed through the body to the far side: its fan pierces the other triangles.
+    Case c{"a vertex pushed through the sphere", good, {"self-intersecting triangle pairs"}};
+    c.mesh.vertices[0] = centre - 1.2 * radius * (c.mesh.vertices[0] - centre).normalized();
+    cases.push_back(c);
+  }
+  {
+    // Two shells' triangles labelled as one.
+    Atoms two;
+    two.add(Vec3(0, 0, 0), 1.5);
+    two.add(Vec3(12, 0, 0), 1.5);
+    const Meshed mm = mesh_atoms(two, default_skin(), rp);
+    SurfaceMesh merged = mm.result.mesh;
+    std::fill(merged.vertex_shell.begin(), merged.vertex_shell.end(), 0);
+    std::fill(merged.triangle_shell.begin(), merged.triangle_shell.end(), 0);
+    const std::string got = failures_of(
+        [&] { check_mesh(mm.skin, mm.topo, merged, rp, "merged shells", CheckOptions{false, false}); });
+    EXPECT_NE(got.find("connected components of triangles"), std::string::npos) << got;
+    EXPECT_NE(got.find("shells with triangles vs b0 + b2"), std::string::npos) << got;
+  }
+
+  EXPECT_EQ(failures(good), "") << "the unbroken mesh must pass";
+  for (const Case& c : cases) {
+    const std::string got = failures(c.mesh);
+    for (const std::string& e : c.expected) {
+      EXPECT_NE(got.find(e), std::string::npos) << c.what << ": no failure mentioning '" << e << "'; got:\n" << got;
+    }
+  }
 }
 
 // =============================================================================================
