@@ -14,6 +14,10 @@ add_library(skinmesh_io
   src/write_surface_ply.cpp
   src/write_surface_stl.cpp
   src/write_surface_vtp.cpp
+  src/write_volume_mesh.cpp
+  src/write_volume_vtu.cpp
+  src/write_volume_gmsh.cpp
+  src/write_volume_medit.cpp
 )
 target_include_directories(skinmesh_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # VTK writes the .vtp surfaces; private, so users of skinmesh_io need no VTK headers.

@@ -1,4 +1,30 @@
-# The volume stage (issue: volume meshes). Empty library for now so the layout holds.
-add_library(skinmesh_volume src/volume.cpp)
-target_include_directories(skinmesh_volume PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(skinmesh_volume PUBLIC skinmesh_surface PRIVATE skinmesh_warnings)
+# The volume stage (issue: volume meshes): tet meshes of molecule, solvent and cavities with
+# the RUB surface kept, through TetGen or CGAL Mesh_3.
+
+# Debian's libtet1.5-dev ships the library and tetgen.h without a CMake package.
+find_path(SKINMESH_TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
+find_library(SKINMESH_TETGEN_LIBRARY NAMES tet REQUIRED)
+
+add_library(skinmesh_volume
+  src/volume.cpp
+  src/domain.cpp
+  src/outer_boundary.cpp
+  src/region_seeds.cpp
+  src/isolated_call.cpp
+  src/sizing.cpp
+  src/tetgen_backend.cpp
+  src/cgal_backend.cpp
+  src/self_intersections.cpp
+  src/tet_faces.cpp
+  src/finish_mesh.cpp
+  src/conformity.cpp
+  src/quality.cpp
+  src/compare_backends.cpp
+  src/to_tet_mesh_data.cpp
+)
+target_include_directories(skinmesh_volume PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(skinmesh_volume SYSTEM PRIVATE ${SKINMESH_TETGEN_INCLUDE_DIR})
+target_link_libraries(skinmesh_volume
+  PUBLIC skinmesh_surface skinmesh_io
+  PRIVATE CGAL::CGAL ${SKINMESH_TETGEN_LIBRARY} skinmesh_warnings)

@@ -1,5 +1,92 @@
+// The stage's entry point: validate, build the domain, run the chosen backend, then orient,
+// label, check and measure the mesh the same way whichever backend made it.
 #include "skinmesh/volume/volume.hpp"
 
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "backends.hpp"
+#include "finish_mesh.hpp"
+
 namespace skinmesh::volume {
-const char* stage_status() { return "not implemented"; }
+
+namespace {
+
+void require(bool ok, const std::string& field, const std::string& rule) {
+  if (!ok) throw std::invalid_argument(field + ": " + rule);
+}
+
+}  // namespace
+
+namespace detail {
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+}  // namespace detail
+
+const char* stage_status() { return "tetgen and cgal backends"; }
+
+const char* to_string(Backend backend) { return backend == Backend::tetgen ? "tetgen" : "cgal"; }
+
+const char* to_string(CavityMode mode) {
+  switch (mode) {
+    case CavityMode::solvent: return "solvent";
+    case CavityMode::molecule: return "molecule";
+    case CavityMode::separate: return "separate";
+  }
+  return "?";
+}
+
+const char* to_string(OuterShape shape) { return shape == OuterShape::sphere ? "sphere" : "box"; }
+
+void validate(const VolumeParameters& p) {
+  auto finite = [](double v) { return std::isfinite(v); };
+  require(finite(p.margin) && p.margin >= 0.0, "margin", "must be >= 0 (0 = default rule)");
+  // TetGen's Delaunay refinement terminates for radius-edge bounds above about 1; below
+  // that no mesher can promise anything.
+  require(finite(p.radius_edge) && p.radius_edge >= 1.0, "radius_edge", "must be >= 1");
+  require(finite(p.min_dihedral) && p.min_dihedral >= 0.0 && p.min_dihedral < 70.0,
+          "min_dihedral", "must be in [0, 70) degrees");
+  require(finite(p.max_volume) && p.max_volume >= 0.0, "max_volume", "must be >= 0 (0 = none)");
+  require(finite(p.grading) && p.grading >= 0.0 && p.grading <= 10.0, "grading",
+          "must be in [0, 10]");
+  require(finite(p.cgal_optimizer_seconds) && p.cgal_optimizer_seconds >= 0.0,
+          "cgal_optimizer_seconds", "must be >= 0");
+  for (char c : p.tetgen_switches) {
+    // The stage's own switches decide the input (p), numbering (z) and outputs: switches
+    // that change those would break reading the result back.
+    require(c != 'r' && c != 'z' && c != 'o' && c != 'w' && c != 'k' && c != 'g' && c != 'd',
+            "tetgen_switches", std::string("switch '") + c + "' is not allowed here");
+  }
+}
+
+VolumeResult mesh_volume(const surface::SurfaceMesh& surface, const VolumeParameters& params) {
+  validate(params);
+  VolumeResult result;
+  result.backend = params.backend;
+
+  auto start = std::chrono::steady_clock::now();
+  const detail::Domain domain = detail::build_domain(surface, params);
+  result.domain = domain.info;
+  result.seconds_domain = detail::seconds_since(start);
+
+  start = std::chrono::steady_clock::now();
+  detail::RawMesh raw = params.backend == Backend::tetgen ? detail::run_tetgen(domain, params)
+                                                          : detail::run_cgal(domain, params);
+  result.seconds_backend = detail::seconds_since(start);
+  result.backend_settings = raw.settings;
+  result.warnings = raw.warnings;
+  result.backend_phases = raw.phases;
+
+  start = std::chrono::steady_clock::now();
+  result.mesh = detail::finish_mesh(std::move(raw), domain, result.warnings);
+  result.tet_quality = measure_tets(result.mesh);
+  result.quality = summarize_quality(result.mesh, result.tet_quality, domain.info.volume);
+  result.conformity = check_conformity(result.mesh, surface, params.cavities);
+  result.targets = check_targets(result.mesh, result.tet_quality, params);
+  result.seconds_checks = detail::seconds_since(start);
+  return result;
+}
+
 }  // namespace skinmesh::volume

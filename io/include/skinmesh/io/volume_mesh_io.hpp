@@ -1,0 +1,57 @@
+// Writers for tetrahedral volume meshes with region and boundary markers, in the formats of
+// ../shared/docs/mesh-conventions.md: VTK XML UnstructuredGrid (.vtu) with a companion
+// NAME.boundary.vtp for the boundary triangles, Gmsh 4.1 (.msh) with physical groups, and
+// MEDIT (.mesh) with references. Every file is written under a temporary name in its folder
+// and renamed when complete (write_atomically, surface_mesh_io.hpp), so it appears whole or
+// not at all.
+#pragma once
+
+#include <array>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace skinmesh::io {
+
+// A tet mesh as plain arrays. Region ids: 1 molecule, 2 solvent, 3 cavity; boundary ids:
+// 1 molecular surface, 2 outer boundary, 3 cavity surface (mesh-conventions.md).
+struct TetMeshData {
+  std::vector<std::array<double, 3>> points;      // Angstrom
+  std::vector<std::array<int, 4>> tets;           // positively oriented (VTK/Gmsh order)
+  std::vector<int> tet_region;                    // one per tet
+  std::vector<std::array<int, 3>> triangles;      // boundary and interface triangles
+  std::vector<int> triangle_boundary;             // one per triangle
+  // Optional per-tet Float64 arrays for the .vtu (e.g. "min_dihedral"), each one per tet.
+  std::vector<std::pair<std::string, std::vector<double>>> tet_arrays;
+};
+
+// Throws std::invalid_argument naming the first problem (index out of range, arrays of the
+// wrong size, a region or boundary id <= 0).
+void check_tet_mesh(const TetMeshData& mesh);
+
+// The companion boundary file of a .vtu path: "out/mesh.vtu" -> "out/mesh.boundary.vtp".
+std::string boundary_path_for(const std::string& vtu_path);
+
+// .vtu: binary, zlib-compressed; Float64 points, VTK_TETRA cells, Int32 cell data `region`
+// and the tet arrays as Float64 cell data.
+void write_vtu(const std::string& path, const TetMeshData& mesh);
+// .vtp over the same points (same order), triangles with Int32 cell data `boundary`.
+void write_boundary_vtp(const std::string& path, const TetMeshData& mesh);
+// Gmsh 4.1 ASCII: one volume entity per region and one surface entity per boundary id,
+// each in the physical group of the same id, named in $PhysicalNames (molecule, solvent,
+// cavity; molecular_surface, outer_boundary, cavity_surface).
+void write_gmsh(const std::string& path, const TetMeshData& mesh);
+// MEDIT ASCII (MeshVersionFormatted 2): vertices (reference 0: vertices carry no marker),
+// boundary triangles referenced by boundary id, tetrahedra by region id.
+void write_medit(const std::string& path, const TetMeshData& mesh);
+
+// The extensions write_volume_mesh understands: ".vtu", ".msh", ".mesh".
+const std::vector<std::string>& volume_mesh_extensions();
+bool is_volume_mesh_path(const std::string& path);
+
+// Writes by extension (case-insensitive); a .vtu also writes its boundary .vtp. Returns the
+// paths written. Throws std::invalid_argument for an unknown extension or a malformed mesh,
+// OutputError when a file cannot be written.
+std::vector<std::string> write_volume_mesh(const std::string& path, const TetMeshData& mesh);
+
+}  // namespace skinmesh::io
