@@ -1,0 +1,418 @@
+// skinmesh volume and skinmesh compare: molecule -> skin model -> topology -> RUB surface ->
+// volume stage, with every knob of VolumeParameters on the command line (same names, same
+// defaults), the outputs of mesh-conventions.md and the reports.
+#include "volume_command.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_checks.hpp"
+#include "molecule_input.hpp"
+#include "peak_memory.hpp"
+#include "progress.hpp"
+#include "skinmesh/io/histogram_svg.hpp"
+#include "skinmesh/io/molecule.hpp"
+#include "skinmesh/io/surface_mesh_io.hpp"
+#include "skinmesh/io/volume_mesh_io.hpp"
+#include "skinmesh/surface/rub_mesher.hpp"
+#include "skinmesh/surface/skin_model.hpp"
+#include "skinmesh/surface/topology.hpp"
+#include "skinmesh/volume/report.hpp"
+#include "skinmesh/volume/tet_mesh_data.hpp"
+#include "skinmesh/volume/volume.hpp"
+
+#ifndef SKINMESH_VERSION
+#error "SKINMESH_VERSION must be defined by the build (apps/CMakeLists.txt)"
+#endif
+
+namespace skinmesh::apps {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+using volume::Backend;
+using volume::CavityMode;
+using volume::OuterShape;
+using volume::VolumeParameters;
+
+constexpr const char* kProgram = "skinmesh";
+
+// Options shared by both subcommands.
+struct CommonOptions {
+  MoleculeInput input;
+  // Names as typed; turned into VolumeParameters' enums by check_common.
+  std::string backend = "tetgen", cavities = "separate", outer = "sphere";
+  double epsilon = surface::RubParameters{}.epsilon;
+  double gamma = surface::RubParameters{}.gamma;
+  VolumeParameters volume;
+  std::string report_path;
+  bool json = false;
+  bool quiet = false;
+};
+
+struct VolumeOptions {
+  CommonOptions common;
+  std::vector<std::string> outputs;
+};
+
+struct CompareOptions {
+  CommonOptions common;
+  std::string svg_path;  // "" = MOLECULE's stem + ".dihedral.svg" in the current folder
+};
+
+// The surface the volume stage starts from, with the figures the reports quote.
+struct SurfaceStage {
+  io::Molecule molecule;
+  surface::RubResult rub;
+  std::size_t shells = 0, cavities = 0;
+  double seconds_read = 0, seconds_model = 0, seconds_topology = 0, seconds_surface = 0;
+};
+
+SurfaceStage make_surface(const CommonOptions& options, Progress& progress) {
+  SurfaceStage stage;
+  progress.begin("reading " + options.input.path);
+  stage.molecule = read_input_molecule(options.input);
+  stage.seconds_read = progress.end();
+  if (!options.quiet) print_warnings(stage.molecule, kProgram);
+
+  std::vector<surface::Vec3> centres;
+  for (const auto& p : stage.molecule.positions) centres.emplace_back(p[0], p[1], p[2]);
+  progress.begin("building the skin model");
+  std::unique_ptr<surface::SkinModel> model;
+  try {
+    model = std::make_unique<surface::SkinModel>(centres, stage.molecule.radii, options.input.skin_parameters());
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError(stage.molecule.source, 0, std::string("cannot build a skin: ") + e.what());
+  }
+  stage.seconds_model = progress.end();
+
+  progress.begin("computing the topology");
+  const surface::SkinTopology topology = surface::compute_topology(*model);
+  stage.seconds_topology = progress.end();
+
+  progress.begin("meshing the surface");
+  surface::RubParameters rub;
+  rub.epsilon = options.epsilon;
+  rub.gamma = options.gamma;
+  stage.rub = surface::rub_mesh(*model, topology, rub);
+  stage.seconds_surface = progress.end();
+  stage.shells = stage.rub.mesh.shells.size();
+  for (const auto& shell : stage.rub.mesh.shells) stage.cavities += shell.cavity;
+  return stage;
+}
+
+Json input_json(const CommonOptions& o, const SurfaceStage& s) {
+  return Json{{"path", o.input.path},        {"format", s.molecule.format},
+              {"atoms", s.molecule.size()},  {"keep_water", o.input.keep_water},
+              {"model", o.input.model},      {"probe", o.input.probe},
+              {"shrink", o.input.shrink},    {"epsilon", o.epsilon},
+              {"gamma", o.gamma}};
+}
+
+Json surface_json(const SurfaceStage& s) {
+  return Json{{"vertices", s.rub.mesh.vertices.size()},
+              {"triangles", s.rub.mesh.triangles.size()},
+              {"shells", s.shells},
+              {"cavities", s.cavities},
+              {"timings",
+               {{"read", s.seconds_read},
+                {"model", s.seconds_model},
+                {"topology", s.seconds_topology},
+                {"surface", s.seconds_surface}}}};
+}
+
+void write_report(const std::string& path, const Json& json) {
+  if (!path.empty()) io::write_text_file(path, json.dump(2) + "\n");
+}
+
+// --- volume ---
+
+int run_volume(const VolumeOptions& options) {
+  const CommonOptions& o = options.common;
+  Progress progress(kProgram, o.quiet);
+  const SurfaceStage stage = make_surface(o, progress);
+
+  progress.begin(std::string("meshing the volume (") + volume::to_string(o.volume.backend) + ")");
+  const volume::VolumeResult result = volume::mesh_volume(stage.rub.mesh, o.volume);
+  progress.end();
+
+  progress.begin("writing");
+  const io::TetMeshData data = volume::to_tet_mesh_data(result);
+  std::vector<std::string> written;
+  for (const std::string& path : options.outputs) {
+    for (const std::string& file : io::write_volume_mesh(path, data)) written.push_back(file);
+  }
+  const double seconds_write = progress.end();
+
+  Json json{{"program", kProgram},
+            {"version", SKINMESH_VERSION},
+            {"command", "volume"},
+            {"input", input_json(o, stage)},
+            {"options", volume::parameters_json(o.volume)},
+            {"outputs", written},
+            {"surface", surface_json(stage)},
+            {"volume", volume::result_json(result)},
+            {"seconds_write", seconds_write},
+            {"peak_memory_mb", peak_memory_mb()},
+            {"warnings", stage.molecule.warnings}};
+  write_report(o.report_path, json);
+  if (o.json) {
+    std::cout << json.dump(2) << '\n';
+  } else {
+    std::cout << std::left << std::setw(14) << "molecule" << o.input.path << " (" << stage.molecule.size()
+              << " atoms); surface " << stage.rub.mesh.triangles.size() << " triangles, " << stage.shells
+              << " shells (" << stage.cavities << " cavities)\n";
+    volume::print_result(std::cout, result);
+    for (const std::string& file : written) std::cout << std::left << std::setw(14) << "wrote" << file << '\n';
+    std::cout << std::left << std::setw(14) << "peak memory" << std::fixed << std::setprecision(1)
+              << peak_memory_mb() << " MB\n";
+  }
+  if (!result.conformity.surface_exact && !o.volume.allow_surface_steiner) {
+    std::cerr << kProgram << ": warning: the molecular surface is not kept exactly (see the report)\n";
+  }
+  return 0;
+}
+
+// --- compare ---
+
+std::string cell(double value, int precision) {
+  std::ostringstream text;
+  text << std::fixed << std::setprecision(precision) << value;
+  return text.str();
+}
+
+// Rows of the side-by-side table: label and one text per backend run.
+void print_table(std::ostream& out, const std::vector<volume::BackendRun>& runs) {
+  std::vector<std::pair<std::string, std::vector<std::string>>> rows;
+  auto row = [&](const std::string& name, auto value) {
+    std::vector<std::string> cells;
+    for (const auto& run : runs) cells.push_back(run.ok ? value(run.result) : std::string("-"));
+    rows.emplace_back(name, cells);
+  };
+  row("tets", [](const volume::VolumeResult& r) { return std::to_string(r.quality.tets); });
+  row("vertices", [](const volume::VolumeResult& r) { return std::to_string(r.quality.vertices); });
+  row("time (s)", [](const volume::VolumeResult& r) { return cell(r.seconds(), 2); });
+  row("min dihedral", [](const volume::VolumeResult& r) { return cell(r.quality.min_dihedral.min, 2); });
+  row("max dihedral", [](const volume::VolumeResult& r) { return cell(r.quality.max_dihedral.max, 2); });
+  row("radius-edge max", [](const volume::VolumeResult& r) { return cell(r.quality.radius_edge.max, 3); });
+  row("tets < 5 deg", [](const volume::VolumeResult& r) { return std::to_string(r.quality.dihedral_below_5); });
+  row("tets < 10 deg", [](const volume::VolumeResult& r) { return std::to_string(r.quality.dihedral_below_10); });
+  row("tets < 15 deg", [](const volume::VolumeResult& r) { return std::to_string(r.quality.dihedral_below_15); });
+  row("tets > 165 deg", [](const volume::VolumeResult& r) { return std::to_string(r.quality.dihedral_above_165); });
+  row("molecule A^3", [](const volume::VolumeResult& r) { return cell(r.quality.region_volume[1], 2); });
+  row("solvent A^3", [](const volume::VolumeResult& r) { return cell(r.quality.region_volume[2], 2); });
+  row("cavity A^3", [](const volume::VolumeResult& r) { return cell(r.quality.region_volume[3], 2); });
+  row("surface exact", [](const volume::VolumeResult& r) { return std::string(r.conformity.surface_exact ? "yes" : "NO"); });
+  row("targets met", [](const volume::VolumeResult& r) { return std::string(r.targets_met() ? "yes" : "NO"); });
+
+  constexpr int kLabel = 18, kColumn = 16;
+  out << std::left << std::setw(kLabel) << "" << std::right;
+  for (const auto& run : runs) out << std::setw(kColumn) << volume::to_string(run.backend);
+  out << '\n';
+  for (const auto& [name, cells] : rows) {
+    out << std::left << std::setw(kLabel) << name << std::right;
+    for (const auto& text : cells) out << std::setw(kColumn) << text;
+    out << '\n';
+  }
+  for (const auto& run : runs) {
+    if (!run.ok) out << volume::to_string(run.backend) << " failed: " << run.error << '\n';
+  }
+}
+
+// The 1-degree histogram merged into 2-degree bins, enough resolution for a picture.
+std::vector<std::size_t> coarser(const std::vector<std::size_t>& counts) {
+  std::vector<std::size_t> merged((counts.size() + 1) / 2, 0);
+  for (std::size_t i = 0; i < counts.size(); ++i) merged[i / 2] += counts[i];
+  return merged;
+}
+
+int run_compare(const CompareOptions& options) {
+  const CommonOptions& o = options.common;
+  Progress progress(kProgram, o.quiet);
+  const SurfaceStage stage = make_surface(o, progress);
+  progress.begin("meshing the volume with both backends");
+  const std::vector<volume::BackendRun> runs = volume::compare_backends(stage.rub.mesh, o.volume);
+  progress.end();
+
+  const std::string svg = !options.svg_path.empty()
+                              ? options.svg_path
+                              : std::filesystem::path(o.input.path).stem().string() + ".dihedral.svg";
+  std::vector<io::HistogramSeries> series;
+  const char* colours[] = {"#1f77b4", "#d62728"};
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    if (!runs[i].ok) continue;
+    series.push_back({std::string(volume::to_string(runs[i].backend)) + " (" +
+                          std::to_string(runs[i].result.quality.tets) + " tets)",
+                      colours[i % 2], coarser(runs[i].result.quality.dihedral_histogram.counts)});
+  }
+  if (!series.empty()) {
+    io::write_histogram_svg(svg, "Dihedral angles: " + std::filesystem::path(o.input.path).filename().string(),
+                            "dihedral angle (degrees)", 0.0, 180.0, series);
+  }
+
+  Json backends = Json::array();
+  for (const auto& run : runs) {
+    Json entry{{"backend", volume::to_string(run.backend)}, {"ok", run.ok}, {"seconds", run.seconds}};
+    if (run.ok) entry["result"] = volume::result_json(run.result);
+    if (!run.ok) entry["error"] = run.error;
+    backends.push_back(entry);
+  }
+  Json json{{"program", kProgram},
+            {"version", SKINMESH_VERSION},
+            {"command", "compare"},
+            {"input", input_json(o, stage)},
+            {"options", volume::parameters_json(o.volume)},
+            {"histogram_svg", series.empty() ? Json(nullptr) : Json(svg)},
+            {"surface", surface_json(stage)},
+            {"backends", backends},
+            {"peak_memory_mb", peak_memory_mb()},
+            {"warnings", stage.molecule.warnings}};
+  write_report(o.report_path, json);
+  if (o.json) {
+    std::cout << json.dump(2) << '\n';
+  } else {
+    std::cout << o.input.path << ": surface " << stage.rub.mesh.triangles.size() << " triangles; targets radius-edge "
+              << o.volume.radius_edge << ", min dihedral " << o.volume.min_dihedral << " deg, grading "
+              << o.volume.grading << "\n\n";
+    print_table(std::cout, runs);
+    if (!series.empty()) std::cout << "\ndihedral histogram: " << svg << '\n';
+  }
+  const bool all_ok = std::all_of(runs.begin(), runs.end(), [](const auto& run) { return run.ok; });
+  return all_ok ? 0 : 1;
+}
+
+// --- options ---
+
+void add_common_options(CLI::App& command, CommonOptions& o) {
+  add_molecule_options(command, o.input);
+  VolumeParameters& v = o.volume;
+  command.add_option("--epsilon", o.epsilon, "Surface sampling density (see `skinmesh surface`)")
+      ->capture_default_str();
+  command.add_option("--gamma", o.gamma, "Surface mesher's empty-ball radius factor (see `skinmesh surface`)")
+      ->capture_default_str();
+  command
+      .add_option("--cavities", o.cavities,
+                  "Buried cavities: their own region 3 (separate), solvent (region 2), or filled "
+                  "as part of the molecule (molecule)")
+      ->check(CLI::IsMember({"separate", "solvent", "molecule"}))
+      ->capture_default_str();
+  command.add_option("--outer", o.outer, "Outer boundary of the solvent: sphere or (axis-aligned) box")
+      ->check(CLI::IsMember({"sphere", "box"}))
+      ->capture_default_str();
+  command
+      .add_option("--margin", v.margin,
+                  "Distance from the molecular surface to the outer boundary, A; 0 = at least 3 "
+                  "molecule radii from the centre and at least 20 A from every surface point")
+      ->check(non_negative())
+      ->capture_default_str();
+  command.add_option("--radius-edge", v.radius_edge, "Quality target: largest circumradius / shortest edge")
+      ->check(number_check([](double x) { return x >= 1.0; }, ">= 1", "must be >= 1"))
+      ->capture_default_str();
+  command.add_option("--min-dihedral", v.min_dihedral, "Quality target: smallest dihedral angle, degrees")
+      ->check(number_check([](double x) { return x >= 0.0 && x < 70.0; }, "[0,70)", "must be in [0, 70)"))
+      ->capture_default_str();
+  command.add_option("--max-volume", v.max_volume, "Largest tet volume, A^3 (0 = no bound)")
+      ->check(non_negative())
+      ->capture_default_str();
+  command
+      .add_option("--grading", v.grading,
+                  "Growth of the target edge length per A of distance from the molecular surface "
+                  "(0 = uniform)")
+      ->check(number_check([](double x) { return x >= 0.0 && x <= 10.0; }, "[0,10]", "must be in [0, 10]"))
+      ->capture_default_str();
+  command.add_flag("--allow-surface-steiner", v.allow_surface_steiner,
+                   "Let TetGen split molecular-surface triangles (the surface is then no longer the "
+                   "RUB mesh itself; the cgal backend always keeps it)");
+  command.add_option("--tetgen-switches", v.tetgen_switches, "Extra TetGen switches appended (e.g. V or O7)");
+  command.add_flag("--cgal-odt", v.cgal_odt, "CGAL: run ODT smoothing before perturb and exude");
+  command.add_flag("--cgal-lloyd", v.cgal_lloyd, "CGAL: run Lloyd smoothing before perturb and exude");
+  command.add_flag("!--no-cgal-perturb", v.cgal_perturb, "CGAL: skip sliver perturbation");
+  command.add_flag("!--no-cgal-exude", v.cgal_exude, "CGAL: skip sliver exudation");
+  command.add_option("--cgal-optimizer-seconds", v.cgal_optimizer_seconds,
+                     "CGAL: time limit of each optimizer, s (0 = none)")
+      ->check(non_negative())
+      ->capture_default_str();
+  command.add_option("--report", o.report_path, "Also write the report as JSON to this file");
+  command.add_flag("--json", o.json, "Print the report as one JSON object on stdout instead of text");
+  command.add_flag("-q,--quiet", o.quiet, "No progress lines and no reader warnings on stderr (errors still show)");
+}
+
+// Ranges that depend on two options, checked by the stage's own validators.
+void check_common(CommonOptions& o) {
+  o.volume.backend = o.backend == "cgal" ? Backend::cgal : Backend::tetgen;
+  o.volume.cavities = o.cavities == "solvent"    ? CavityMode::solvent
+                      : o.cavities == "molecule" ? CavityMode::molecule
+                                                 : CavityMode::separate;
+  o.volume.outer_shape = o.outer == "box" ? OuterShape::box : OuterShape::sphere;
+  surface::RubParameters rub;
+  rub.epsilon = o.epsilon;
+  rub.gamma = o.gamma;
+  try {
+    surface::validate(rub);
+    volume::validate(o.volume);
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError(e.what());
+  }
+}
+
+CLI::Validator volume_mesh_extension() {
+  return CLI::Validator(
+      [](std::string& path) -> std::string {
+        if (io::is_volume_mesh_path(path)) return {};
+        return "unknown volume mesh extension in '" + path + "' (supported: .vtu, .msh, .mesh)";
+      },
+      "FILE.{vtu,msh,mesh}");
+}
+
+}  // namespace
+
+void add_volume_command(CLI::App& app, std::function<int()>& selected) {
+  CLI::App* command = app.add_subcommand(
+      "volume",
+      "Mesh a molecule's skin surface and the volume around it: tets of the molecule (region 1), "
+      "the solvent up to an outer boundary (2) and buried cavities (3), the surface kept exactly");
+  command->footer(
+      "Outputs by extension: .vtu (VTK, with NAME.boundary.vtp of the boundary triangles), .msh "
+      "(Gmsh 4.1 with physical groups), .mesh (MEDIT); -o may be repeated.\n"
+      "Example: skinmesh volume 2lzt.pqr -o 2lzt.vtu -o 2lzt.msh --report 2lzt.json");
+  auto options = std::make_shared<VolumeOptions>();
+  command->add_option("-o,--output", options->outputs, "Volume mesh file(s); the extension picks the format")
+      ->required()
+      ->check(volume_mesh_extension());
+  command->add_option("--backend", options->common.backend, "Mesher: tetgen or cgal (CGAL Mesh_3)")
+      ->check(CLI::IsMember({"tetgen", "cgal"}))
+      ->capture_default_str();
+  add_common_options(*command, options->common);
+  command->callback([options, &selected] {
+    check_common(options->common);
+    selected = [options] { return run_volume(*options); };
+  });
+}
+
+void add_compare_command(CLI::App& app, std::function<int()>& selected) {
+  CLI::App* command = app.add_subcommand(
+      "compare",
+      "Mesh a molecule's volume with both backends (tetgen, cgal) at the same targets and print "
+      "them side by side: tets, vertices, time, dihedral angles, radius-edge, bad tets, region "
+      "volumes; writes a dihedral-angle histogram of both as SVG");
+  command->footer("Example: skinmesh compare 2lzt.pqr --svg 2lzt-dihedral.svg --report compare.json");
+  auto options = std::make_shared<CompareOptions>();
+  command->add_option("--svg", options->svg_path,
+                      "Dihedral-angle histogram picture (default: MOLECULE's name + .dihedral.svg)");
+  add_common_options(*command, options->common);
+  command->callback([options, &selected] {
+    check_common(options->common);
+    selected = [options] { return run_compare(*options); };
+  });
+}
+
+}  // namespace skinmesh::apps
