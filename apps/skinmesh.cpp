@@ -29,6 +29,7 @@
 #include "peak_memory.hpp"
 #include "progress.hpp"
 #include "stopwatch.hpp"
+#include "volume_command.hpp"
 #include "skinmesh/io/molecule.hpp"
 #include "skinmesh/io/surface_mesh_io.hpp"
 #include "skinmesh/surface/rub_mesher.hpp"
@@ -866,6 +867,8 @@ int main(int argc, char** argv) {
   Runner selected;
   add_info_command(app, selected);
   add_surface_command(app, selected);
+  skinmesh::apps::add_volume_command(app, selected);
+  skinmesh::apps::add_compare_command(app, selected);
 
   try {
     app.parse(argc, argv);

@@ -18,6 +18,7 @@ add_library(skinmesh_io
   src/write_volume_vtu.cpp
   src/write_volume_gmsh.cpp
   src/write_volume_medit.cpp
+  src/write_histogram_svg.cpp
 )
 target_include_directories(skinmesh_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # VTK writes the .vtp surfaces; private, so users of skinmesh_io need no VTK headers.

@@ -21,10 +21,12 @@ add_library(skinmesh_volume
   src/quality.cpp
   src/compare_backends.cpp
   src/to_tet_mesh_data.cpp
+  src/report_json.cpp
+  src/report_text.cpp
 )
 target_include_directories(skinmesh_volume PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(skinmesh_volume SYSTEM PRIVATE ${SKINMESH_TETGEN_INCLUDE_DIR})
 target_link_libraries(skinmesh_volume
-  PUBLIC skinmesh_surface skinmesh_io
+  PUBLIC skinmesh_surface skinmesh_io nlohmann_json::nlohmann_json
   PRIVATE CGAL::CGAL ${SKINMESH_TETGEN_LIBRARY} skinmesh_warnings)

@@ -25,6 +25,9 @@ struct RawMesh {
 // Wall-clock seconds since start, for the phase timings.
 double seconds_since(std::chrono::steady_clock::time_point start);
 
+// A number as a backend setting is written: "1.5", "15", "0.001".
+std::string format_number(double value);
+
 // Both throw VolumeError when the backend refuses the domain or fails.
 RawMesh run_tetgen(const Domain& domain, const VolumeParameters& params);
 RawMesh run_cgal(const Domain& domain, const VolumeParameters& params);

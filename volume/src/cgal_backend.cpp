@@ -35,7 +35,6 @@
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Labeled_mesh_domain_3.h>
-#include <CGAL/Mesh_cell_criteria_3.h>
 #include <CGAL/Mesh_complex_3_in_triangulation_3.h>
 #include <CGAL/Mesh_criteria_3.h>
 #include <CGAL/Mesh_edge_criteria_3.h>
@@ -52,7 +51,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <map>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -297,7 +295,9 @@ class ProtectedCellCriteria {
     Is_cell_bad bad;
     if (ratio > radius_edge_) {
       bad = Cell_quality(0, (radius_edge_ / ratio) * (radius_edge_ / ratio));
-    } else {
+    } else if (radius > kCircumradiusPerEdge * sizing_->smallest()) {
+      // (Below the smallest size anywhere no cell is too big: skip the field's lookup, the
+      // costly part of this test, for the many small cells near the surface.)
       const double bound = kCircumradiusPerEdge * (*sizing_)(target);
       if (radius > bound) bad = Cell_quality(1, (bound / radius) * (bound / radius));
     }
@@ -375,8 +375,10 @@ std::vector<Tr::Facet> surface_facets(const Tr& tr, const Domain& domain,
     }
   }
   if (lost > 0) {
+    // Before refinement: the surface is not Delaunay there (it always is for a RUB mesh);
+    // after it: the protection failed. Either way the surface would not be kept.
     throw VolumeError("cgal: " + std::to_string(lost) +
-                          " surface triangles are not Delaunay triangles of the surface vertices "
+                          " surface triangles are not facets of the Delaunay triangulation "
                           "(first: surface triangle " + std::to_string(first_lost) + ")",
                       {first_lost});
   }
@@ -437,11 +439,18 @@ RawMesh extract(const C3t3& c3t3, const Domain& domain, const std::vector<Vertex
 
 void ignore_warning(const char*, const char*, const char*, int, const char*) {}
 
-std::string format_number(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.6g", value);
-  return text;
-}
+// Mesh_3 warns that refinement "can't start" when the complex has no surface facets; here it
+// can (cells are refined) and has none on purpose, so CGAL's warnings are silenced meanwhile.
+class QuietWarnings {
+ public:
+  QuietWarnings() : previous_(CGAL::set_warning_handler(ignore_warning)) {}
+  ~QuietWarnings() { CGAL::set_warning_handler(previous_); }
+  QuietWarnings(const QuietWarnings&) = delete;
+  QuietWarnings& operator=(const QuietWarnings&) = delete;
+
+ private:
+  CGAL::Failure_function previous_;
+};
 
 }  // namespace
 
@@ -498,12 +507,9 @@ RawMesh run_cgal(const Domain& domain, const VolumeParameters& params) {
                           CGAL::Mesh_facet_criteria_3<Tr>(0.0, 0.0, 0.0), cell_criteria);
   mesh_domain.recognize_surface(false);
   {
-    // With no surface facets in the complex Mesh_3 warns that refinement "can't start" (it
-    // can: the cells are refined); that is expected here, so the warning is kept quiet.
-    const CGAL::Failure_function previous = CGAL::set_warning_handler(ignore_warning);
+    const QuietWarnings quiet;
     CGAL::refine_mesh_3(c3t3, mesh_domain, criteria, CGAL::parameters::no_perturb(),
                         CGAL::parameters::no_exude(), CGAL::parameters::no_reset_c3t3());
-    CGAL::set_warning_handler(previous);
   }
   phase_done("refine");
 

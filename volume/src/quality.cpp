@@ -87,11 +87,11 @@ void add_to_histogram(Histogram& h, double value) {
   h.counts[static_cast<std::size_t>(std::clamp(position, 0.0, last))] += 1;
 }
 
-bool touches_surface(const VolumeMesh& mesh, std::size_t t) {
-  for (int v : mesh.tets[t]) {
-    if (static_cast<std::size_t>(v) < mesh.surface_points) return true;
-  }
-  return false;
+// Number of the tet's vertices that are surface points.
+int surface_vertices(const VolumeMesh& mesh, std::size_t t) {
+  int count = 0;
+  for (int v : mesh.tets[t]) count += static_cast<std::size_t>(v) < mesh.surface_points;
+  return count;
 }
 
 }  // namespace
@@ -166,7 +166,9 @@ std::vector<TargetCheck> check_targets(const VolumeMesh& mesh, const TetQuality&
       const bool bad = upper_bound ? v > target * (1.0 + kSlack) : v < target * (1.0 - kSlack);
       if (bad) {
         ++c.violating_tets;
-        c.violating_at_surface += touches_surface(mesh, t);
+        const int on_surface = surface_vertices(mesh, t);
+        c.violating_at_surface += on_surface > 0;
+        c.violating_all_surface += on_surface == 4;
       }
     }
     if (values.empty()) c.achieved = 0.0;

@@ -17,7 +17,7 @@ using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
 
 // Vertices searched per query for the min of h_v + grading |x - v|.
-constexpr unsigned kNeighbours = 8;
+constexpr unsigned kNeighbours = 4;
 
 // Index -> point, so the tree stores indices and the search returns them.
 struct IndexPointMap {

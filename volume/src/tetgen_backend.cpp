@@ -8,7 +8,6 @@
 #define TETLIBRARY
 #include <tetgen.h>
 
-#include <cstdio>
 #include <cstring>
 #include <regex>
 #include <stdexcept>
@@ -25,12 +24,6 @@ namespace {
 
 // Lines of TetGen's log quoted in an error message.
 constexpr std::size_t kMaxLogLines = 12;
-
-std::string format_number(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.6g", value);
-  return text;
-}
 
 std::string tetgen_switches(const VolumeParameters& params) {
   std::string switches = "pzQAm";

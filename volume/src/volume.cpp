@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "backends.hpp"
@@ -20,9 +21,17 @@ void require(bool ok, const std::string& field, const std::string& rule) {
 }  // namespace
 
 namespace detail {
+
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
+
+std::string format_number(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", value);
+  return text;
+}
+
 }  // namespace detail
 
 const char* stage_status() { return "tetgen and cgal backends"; }

@@ -161,6 +161,9 @@ struct TargetCheck {
   bool met = false;
   std::size_t violating_tets = 0;
   std::size_t violating_at_surface = 0;  // of them, tets with a vertex on the molecular surface
+  // ... and tets whose four vertices all lie on it: no point off the surface can fix those,
+  // only splitting surface triangles (allow_surface_steiner) could.
+  std::size_t violating_all_surface = 0;
 };
 
 // The domain the backends meshed.
