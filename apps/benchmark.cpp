@@ -2,12 +2,15 @@
 // on the same balls, molecule by molecule, and prints a table plus the project's speed goals.
 // With --mesh it times surface meshing instead: our RUB mesher next to CGAL's skin mesher
 // (marching tetrahedra plus 1 and 2 subdivision steps) and next to a plain Delaunay
-// triangulation of our own final samples, the floor for any Delaunay-based mesher.
+// triangulation of our own final samples, the floor for any Delaunay-based mesher. With --volume
+// it meshes the volume around each molecule's RUB surface with both backends (TetGen, CGAL
+// Mesh_3) at the same quality targets and compares size, time, memory and tet quality.
 //
 // Each construction runs in a forked child process that reports its wall time and peak RSS
 // through a pipe and exits: peak memory is per process, so this is the only way to get a
 // separate peak for each construction in one run, and a CGAL crash (or a timeout) costs one
 // table cell instead of the whole table.
+#include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -23,6 +26,7 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <iterator>
 #include <limits>
 #include <new>
 #include <stdexcept>
@@ -49,6 +53,8 @@
 #include "skinmesh/surface/rub_mesher.hpp"
 #include "skinmesh/surface/skin_model.hpp"
 #include "skinmesh/surface/topology.hpp"
+#include "skinmesh/volume/report.hpp"
+#include "skinmesh/volume/volume.hpp"
 #include "stopwatch.hpp"
 
 #ifndef SKINMESH_VERSION
@@ -103,6 +109,8 @@ struct BenchOptions {
   double epsilon = skinmesh::surface::RubParameters{}.epsilon;
   double gamma = skinmesh::surface::RubParameters{}.gamma;
   unsigned mesh_timeout = 0;  // seconds for our mesher; 0 = no limit
+  // --volume: the volume-backend table.
+  bool volume = false;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -383,6 +391,22 @@ fs::path resolve_molecule(const std::string& given, const std::string& directory
                            given + ".pqr/.pdb/.cif/.xyzr[.gz] in " + directory + ")");
 }
 
+// Fills the name, path and atom count of any table's row, or its read_error when the file cannot
+// be read (returns false then).
+template <class AnyRow>
+bool read_row_molecule(const fs::path& path, AnyRow& row, skinmesh::io::Molecule& molecule) {
+  row.name = molecule_name(path);
+  row.path = path.string();
+  try {
+    molecule = skinmesh::io::read_molecule(row.path);
+  } catch (const std::exception& e) {
+    row.read_error = e.what();
+    return false;
+  }
+  row.atoms = molecule.size();
+  return true;
+}
+
 struct Row {
   std::string name;
   std::string path;
@@ -418,16 +442,8 @@ void measure_cgal(const Balls& balls, const BenchOptions& options, Row& row, Pro
 
 Row measure_molecule(const fs::path& path, const BenchOptions& options, Progress& progress) {
   Row row;
-  row.name = molecule_name(path);
-  row.path = path.string();
   skinmesh::io::Molecule molecule;
-  try {
-    molecule = skinmesh::io::read_molecule(row.path);
-  } catch (const std::exception& e) {
-    row.read_error = e.what();
-    return row;
-  }
-  row.atoms = molecule.size();
+  if (!read_row_molecule(path, row, molecule)) return row;
   const Balls balls = balls_of(molecule);
   const skinmesh::surface::SkinParameters params{options.probe, options.shrink};
 
@@ -620,16 +636,20 @@ Json bench_json(const BenchOptions& options, const std::vector<Row>& rows,
 }
 
 // Writes to a temporary name and renames, so a reader never sees a half-written file.
-void write_json_report(const BenchOptions& options, const std::vector<Row>& rows) {
-  if (options.json_path.empty()) return;
-  const Json json = bench_json(options, rows, check_speedup(rows), check_large_molecule(rows));
-  const std::string temporary = options.json_path + ".tmp";
+void write_json_file(const std::string& path, const Json& json) {
+  const std::string temporary = path + ".tmp";
   {
     std::ofstream out(temporary);
     out << json.dump(2) << '\n';
     if (!out) throw std::runtime_error("cannot write " + temporary);
   }
-  fs::rename(temporary, options.json_path);
+  fs::rename(temporary, path);
+}
+
+void write_json_report(const BenchOptions& options, const std::vector<Row>& rows) {
+  if (options.json_path.empty()) return;
+  const Json json = bench_json(options, rows, check_speedup(rows), check_large_molecule(rows));
+  write_json_file(options.json_path, json);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -828,16 +848,8 @@ void merge_cgal_mesh(CgalMeshMeasurement& best, const CgalMeshMeasurement& next)
 
 MeshRow measure_mesh_molecule(const fs::path& path, const BenchOptions& options, Progress& progress) {
   MeshRow row;
-  row.name = molecule_name(path);
-  row.path = path.string();
   skinmesh::io::Molecule molecule;
-  try {
-    molecule = skinmesh::io::read_molecule(row.path);
-  } catch (const std::exception& e) {
-    row.read_error = e.what();
-    return row;
-  }
-  row.atoms = molecule.size();
+  if (!read_row_molecule(path, row, molecule)) return row;
   const Balls balls = balls_of(molecule);
   const skinmesh::surface::SkinParameters skin_params{options.probe, options.shrink};
   skinmesh::surface::RubParameters rub_params;
@@ -1119,13 +1131,7 @@ void write_mesh_json_report(const BenchOptions& options, const std::vector<MeshR
                     {"1hpv_under_3s", goal_json(g.small)},
                     {"200k_triangles_under_5s", goal_json(g.rate)},
                     {"achbp_under_30s_4GB", goal_json(g.large)}}}};
-  const std::string temporary = options.json_path + ".tmp";
-  {
-    std::ofstream out(temporary);
-    out << json.dump(2) << '\n';
-    if (!out) throw std::runtime_error("cannot write " + temporary);
-  }
-  fs::rename(temporary, options.json_path);
+  write_json_file(options.json_path, json);
 }
 
 int run_mesh_bench(const BenchOptions& options) {
@@ -1159,10 +1165,501 @@ int run_mesh_bench(const BenchOptions& options) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// --volume: the volume-backend table.
+//
+// Per molecule, the RUB surface is meshed once, here in the parent (SkinModel, topology,
+// rub_mesh; timed); then each backend meshes the domain around that surface in its own child,
+// one after the other (never at the same time), with the same VolumeParameters: the defaults,
+// only the backend differs. The volume stage runs TetGen in a grandchild of its own; its peak
+// memory is counted through RUSAGE_CHILDREN.
+
+const std::vector<std::string> kDefaultVolumeMolecules = {"2lzt", "1a63", "actin-dimer"};
+constexpr skinmesh::volume::Backend kVolumeBackends[] = {skinmesh::volume::Backend::tetgen,
+                                                         skinmesh::volume::Backend::cgal};
+constexpr std::size_t kBackendCount = std::size(kVolumeBackends);
+
+// One TargetCheck, and one backend phase, in fixed-size form.
+struct VolumeTarget {
+  char name[24] = {};
+  double target = 0, achieved = 0;  // achieved: the worst value in the mesh
+  int met = 0;
+  std::size_t violating_tets = 0, violating_at_surface = 0, violating_all_surface = 0;
+};
+struct VolumePhase {
+  char name[24] = {};
+  double seconds = 0;
+};
+
+struct VolumeChildResult {
+  int ok = 0;
+  double seconds_domain = 0, seconds_backend = 0, seconds_checks = 0;
+  double seconds_total = 0;  // wall time of mesh_volume()
+  double peak_mb = 0, baseline_mb = 0;
+  std::size_t tets = 0, vertices = 0;
+  double min_dihedral = 0, max_dihedral = 0, radius_edge_max = 0;  // degrees, degrees, ratio
+  std::size_t below_5 = 0, below_10 = 0, below_15 = 0, above_165 = 0, nonpositive = 0;
+  int surface_exact = 0;
+  std::size_t surface_triangles = 0, triangles_missing = 0, triangles_wrong_sides = 0;
+  std::size_t extra_interface_faces = 0, surface_points_moved = 0, surface_steiner_points = 0;
+  int target_count = 0, phase_count = 0;
+  VolumeTarget targets[4];
+  VolumePhase phases[8];
+  char settings[240] = {};  // the backend's settings, e.g. TetGen's switches
+  char message[400] = {};
+};
+static_assert(std::is_trivially_copyable_v<VolumeChildResult>);
+using VolumeMeasurement = BasicMeasurement<VolumeChildResult>;
+
+struct VolumeRow {
+  std::string name;
+  std::string path;
+  std::size_t atoms = 0;
+  std::string read_error;     // the molecule could not be read
+  std::string surface_error;  // or its surface could not be meshed
+  double seconds_surface = 0;  // SkinModel + topology + rub_mesh, in the parent
+  std::size_t surface_triangles = 0, surface_vertices = 0, shells = 0;
+  VolumeMeasurement runs[kBackendCount];  // parallel to kVolumeBackends
+};
+
+// Peak RSS of this process or of its largest finished child (TetGen's), MB.
+double peak_memory_with_children_mb() {
+  rusage usage{};
+  const double children =
+      getrusage(RUSAGE_CHILDREN, &usage) == 0 ? static_cast<double>(usage.ru_maxrss) / 1024.0 : 0.0;
+  return std::max(skinmesh::apps::peak_memory_mb(), children);
+}
+
+void mesh_volume_child(const skinmesh::surface::SurfaceMesh& surface,
+                       const skinmesh::volume::VolumeParameters& params, VolumeChildResult& result) {
+  Stopwatch clock;
+  const skinmesh::volume::VolumeResult v = skinmesh::volume::mesh_volume(surface, params);
+  result.seconds_total = clock.seconds();
+  result.peak_mb = peak_memory_with_children_mb();
+  result.seconds_domain = v.seconds_domain;
+  result.seconds_backend = v.seconds_backend;
+  result.seconds_checks = v.seconds_checks;
+  const skinmesh::volume::QualityReport& q = v.quality;
+  result.tets = q.tets;
+  result.vertices = q.vertices;
+  result.min_dihedral = q.min_dihedral.min;
+  result.max_dihedral = q.max_dihedral.max;
+  result.radius_edge_max = q.radius_edge.max;
+  result.below_5 = q.dihedral_below_5;
+  result.below_10 = q.dihedral_below_10;
+  result.below_15 = q.dihedral_below_15;
+  result.above_165 = q.dihedral_above_165;
+  result.nonpositive = q.nonpositive_volumes;
+  const skinmesh::volume::ConformityReport& c = v.conformity;
+  result.surface_exact = c.surface_exact;
+  result.surface_triangles = c.surface_triangles;
+  result.triangles_missing = c.triangles_missing;
+  result.triangles_wrong_sides = c.triangles_wrong_sides;
+  result.extra_interface_faces = c.extra_interface_faces;
+  result.surface_points_moved = c.surface_points_moved;
+  result.surface_steiner_points = c.surface_steiner_points;
+  for (const skinmesh::volume::TargetCheck& t : v.targets) {
+    if (result.target_count == static_cast<int>(std::size(result.targets))) break;
+    VolumeTarget& out = result.targets[result.target_count++];
+    std::snprintf(out.name, sizeof out.name, "%s", t.name.c_str());
+    out.target = t.target;
+    out.achieved = t.achieved;
+    out.met = t.met;
+    out.violating_tets = t.violating_tets;
+    out.violating_at_surface = t.violating_at_surface;
+    out.violating_all_surface = t.violating_all_surface;
+  }
+  for (const auto& [name, seconds] : v.backend_phases) {
+    if (result.phase_count == static_cast<int>(std::size(result.phases))) break;
+    VolumePhase& out = result.phases[result.phase_count++];
+    std::snprintf(out.name, sizeof out.name, "%s", name.c_str());
+    out.seconds = seconds;
+  }
+  std::snprintf(result.settings, sizeof result.settings, "%s", v.backend_settings.c_str());
+}
+
+// Fastest run of each timing, the largest memory; the meshes are the same in every run.
+void merge_volume(VolumeMeasurement& best, const VolumeMeasurement& next) {
+  if (best.status != VolumeMeasurement::Status::ok) {
+    best = next;
+    return;
+  }
+  if (next.status != VolumeMeasurement::Status::ok) return;
+  VolumeChildResult& b = best.result;
+  const VolumeChildResult& n = next.result;
+  b.seconds_domain = std::min(b.seconds_domain, n.seconds_domain);
+  b.seconds_backend = std::min(b.seconds_backend, n.seconds_backend);
+  b.seconds_checks = std::min(b.seconds_checks, n.seconds_checks);
+  b.seconds_total = std::min(b.seconds_total, n.seconds_total);
+  b.peak_mb = std::max(b.peak_mb, n.peak_mb);
+}
+
+// CGAL over TetGen of one figure; NaN unless both runs finished.
+template <class Figure>
+double backend_ratio(const VolumeRow& row, Figure figure) {
+  const VolumeMeasurement &tetgen = row.runs[0], &cgal = row.runs[1];
+  if (tetgen.status != VolumeMeasurement::Status::ok || cgal.status != VolumeMeasurement::Status::ok) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return static_cast<double>(figure(cgal.result)) / std::max(static_cast<double>(figure(tetgen.result)), 1e-9);
+}
+double tets_ratio(const VolumeRow& row) {
+  return backend_ratio(row, [](const VolumeChildResult& r) { return r.tets; });
+}
+double backend_seconds_ratio(const VolumeRow& row) {
+  return backend_ratio(row, [](const VolumeChildResult& r) { return r.seconds_backend; });
+}
+double total_seconds_ratio(const VolumeRow& row) {
+  return backend_ratio(row, [](const VolumeChildResult& r) { return r.seconds_total; });
+}
+
+skinmesh::surface::RubParameters rub_parameters(const BenchOptions& options) {
+  skinmesh::surface::RubParameters params;
+  params.epsilon = options.epsilon;
+  params.gamma = options.gamma;
+  return params;
+}
+
+// Reads the molecule and meshes its surface in this process; false (with the row's error
+// set) when either fails.
+bool mesh_row_surface(const fs::path& path, const BenchOptions& options, Progress& progress, VolumeRow& row,
+                      skinmesh::surface::SurfaceMesh& surface) {
+  skinmesh::io::Molecule molecule;
+  if (!read_row_molecule(path, row, molecule)) return false;
+  const Balls balls = balls_of(molecule);
+  progress.begin(row.name + ": surface (SkinModel, topology, RUB mesher)");
+  try {
+    const Stopwatch clock;
+    const skinmesh::surface::SkinModel model(balls.centres, balls.atom_radii,
+                                             skinmesh::surface::SkinParameters{options.probe, options.shrink});
+    const skinmesh::surface::SkinTopology topology = skinmesh::surface::compute_topology(model);
+    skinmesh::surface::RubResult mesh = skinmesh::surface::rub_mesh(model, topology, rub_parameters(options));
+    row.seconds_surface = clock.seconds();
+    surface = std::move(mesh.mesh);
+  } catch (const std::exception& e) {
+    row.surface_error = e.what();
+  }
+  progress.end();
+  // The model and the sample Delaunay triangulation are gone: give their pages back, so the
+  // children do not start with them counted in their resident set.
+  malloc_trim(0);
+  row.surface_triangles = surface.triangles.size();
+  row.surface_vertices = surface.vertices.size();
+  row.shells = surface.shells.size();
+  return row.surface_error.empty();
+}
+
+void measure_volume_backend(const skinmesh::surface::SurfaceMesh& surface, std::size_t k,
+                            const BenchOptions& options, Progress& progress, VolumeRow& row) {
+  const skinmesh::volume::Backend backend = kVolumeBackends[k];
+  const bool cgal = backend == skinmesh::volume::Backend::cgal;
+  VolumeMeasurement& m = row.runs[k];
+  if (cgal && options.skip_cgal) {
+    m.note = "--skip-cgal";
+    return;
+  }
+  if (cgal && row.atoms > options.cgal_max_atoms) {
+    m.note = std::to_string(row.atoms) + " atoms > --cgal-max-atoms";
+    return;
+  }
+  skinmesh::volume::VolumeParameters params;
+  params.backend = backend;
+  progress.begin(row.name + ": volume, " + skinmesh::volume::to_string(backend));
+  const ChildWork<VolumeChildResult> work = [&](VolumeChildResult& r, const Checkpoint&) {
+    mesh_volume_child(surface, params, r);
+  };
+  // The time limit only for CGAL: a TetGen child stopped by SIGALRM would leave TetGen's own
+  // process running.
+  const ChildLimits limits{cgal ? options.cgal_timeout : 0U, options.memory_limit_mb};
+  m = run_repeated(work, options.repeat, limits, merge_volume);
+  progress.end();
+}
+
+void print_volume_header() {
+  std::printf("%-12s %6s %8s %7s | %-6s %9s %8s %10s %8s %6s | %6s %6s %6s %6s %6s %6s %6s | %5s | %s\n",
+              "molecule", "atoms", "surf(s)", "tris", "", "tets", "verts", "backend(s)", "total(s)", "MB", "min",
+              "max", "RE", "<5", "<10", "<15", ">165", "exact", "missed targets / notes");
+}
+
+// "radius_edge > 1.5: 162 tets (worst 2.205, 150 at the surface)" per missed target.
+std::string missed_targets(const VolumeChildResult& r) {
+  std::string text;
+  for (int i = 0; i < r.target_count; ++i) {
+    const VolumeTarget& t = r.targets[i];
+    if (t.met) continue;
+    const bool lower_bound = std::strcmp(t.name, "min_dihedral") == 0;
+    char line[200];
+    std::snprintf(line, sizeof line, "%s%s %s %g: %zu tets (worst %.3g, %zu at the surface)", text.empty() ? "" : "; ",
+                  t.name, lower_bound ? "<" : ">", t.target, t.violating_tets, t.achieved, t.violating_at_surface);
+    text += line;
+  }
+  return text.empty() ? "none" : text;
+}
+
+void print_volume_run(const VolumeRow& row, std::size_t k) {
+  const VolumeMeasurement& m = row.runs[k];
+  std::string c[14];
+  for (std::string& s : c) s = "-";
+  std::string notes;
+  if (m.status == VolumeMeasurement::Status::ok) {
+    const VolumeChildResult& r = m.result;
+    c[0] = integer_text(r.tets);
+    c[1] = integer_text(r.vertices);
+    c[2] = decimal(r.seconds_backend, 2);
+    c[3] = decimal(r.seconds_total, 2);
+    c[4] = decimal(r.peak_mb, 0);
+    c[5] = decimal(r.min_dihedral, 2);
+    c[6] = decimal(r.max_dihedral, 2);
+    c[7] = decimal(r.radius_edge_max, 3);
+    c[8] = integer_text(r.below_5);
+    c[9] = integer_text(r.below_10);
+    c[10] = integer_text(r.below_15);
+    c[11] = integer_text(r.above_165);
+    c[12] = r.surface_exact ? "yes" : "NO";
+    notes = missed_targets(r);
+    if (!r.surface_exact) {
+      notes += "; surface: " + integer_text(r.triangles_missing) + " missing, " +
+               integer_text(r.triangles_wrong_sides) + " wrong sides, " + integer_text(r.surface_steiner_points) +
+               " Steiner points";
+    }
+    if (r.nonpositive > 0) notes += "; " + integer_text(r.nonpositive) + " tets of volume <= 0";
+  } else if (m.status == VolumeMeasurement::Status::failed) {
+    c[0] = "FAIL";
+    notes = m.note;
+  } else {
+    notes = "skipped: " + m.note;
+  }
+  std::printf("%-12s %6zu %8.2f %7zu | %-6s %9s %8s %10s %8s %6s | %6s %6s %6s %6s %6s %6s %6s | %5s | %s\n",
+              row.name.c_str(), row.atoms, row.seconds_surface, row.surface_triangles,
+              skinmesh::volume::to_string(kVolumeBackends[k]), c[0].c_str(), c[1].c_str(), c[2].c_str(),
+              c[3].c_str(), c[4].c_str(), c[5].c_str(), c[6].c_str(), c[7].c_str(), c[8].c_str(), c[9].c_str(),
+              c[10].c_str(), c[11].c_str(), c[12].c_str(), notes.c_str());
+  std::fflush(stdout);
+}
+
+std::string ratio_text(double value, int digits) { return std::isnan(value) ? "-" : decimal(value, digits); }
+
+void print_volume_ratios(const VolumeRow& row) {
+  std::printf("%-12s CGAL/TetGen: tets %s, backend time %s, total time %s\n", row.name.c_str(),
+              ratio_text(tets_ratio(row), 2).c_str(), ratio_text(backend_seconds_ratio(row), 1).c_str(),
+              ratio_text(total_seconds_ratio(row), 1).c_str());
+  std::fflush(stdout);
+}
+
+// What the volume stage promises, checked over the run: the molecular surface kept exactly,
+// and the quality targets (reported when missed, never hidden). There is no speed goal.
+struct VolumeChecks {
+  GoalCheck exact, targets;
+};
+
+VolumeChecks check_volume(const std::vector<VolumeRow>& rows) {
+  VolumeChecks checks;
+  std::size_t runs = 0, exact = 0, met = 0;
+  std::string not_exact, missed, missing;
+  for (const VolumeRow& row : rows) {
+    for (std::size_t k = 0; k < kBackendCount; ++k) {
+      const std::string name = row.name + "/" + skinmesh::volume::to_string(kVolumeBackends[k]);
+      const VolumeMeasurement& m = row.runs[k];
+      if (m.status != VolumeMeasurement::Status::ok) {
+        missing += " " + name;
+        continue;
+      }
+      ++runs;
+      const bool all_met = std::all_of(m.result.targets, m.result.targets + m.result.target_count,
+                                       [](const VolumeTarget& t) { return t.met != 0; });
+      if (m.result.surface_exact) {
+        ++exact;
+      } else {
+        not_exact += " " + name;
+      }
+      if (all_met) {
+        ++met;
+      } else {
+        missed += " " + name;
+      }
+    }
+  }
+  checks.exact.checked = checks.targets.checked = runs > 0;
+  checks.exact.met = runs > 0 && missing.empty() && exact == runs;
+  checks.targets.met = runs > 0 && missing.empty() && met == runs;
+  checks.exact.detail = std::to_string(exact) + " of " + std::to_string(runs) + " meshes exact";
+  if (!not_exact.empty()) checks.exact.detail += "; not exact:" + not_exact;
+  checks.targets.detail = std::to_string(met) + " of " + std::to_string(runs) + " meshes meet every target";
+  if (!missed.empty()) checks.targets.detail += "; missed by:" + missed;
+  if (!missing.empty()) {
+    checks.exact.detail += "; not meshed:" + missing;
+    checks.targets.detail += "; not meshed:" + missing;
+  }
+  return checks;
+}
+
+void print_volume_checks(const VolumeChecks& checks, const std::vector<VolumeRow>& rows) {
+  std::printf("\nchecks (volume stage; there is no speed goal for it):\n");
+  std::printf("  molecular surface kept exactly by both backends on every molecule: %s -- %s\n",
+              verdict(checks.exact), checks.exact.detail.c_str());
+  std::printf("  quality targets met by both backends on every molecule: %s -- %s\n", verdict(checks.targets),
+              checks.targets.detail.c_str());
+  // The settings each backend used, from its first finished run (the same on every molecule).
+  for (std::size_t k = 0; k < kBackendCount; ++k) {
+    for (const VolumeRow& row : rows) {
+      if (row.runs[k].status != VolumeMeasurement::Status::ok) continue;
+      std::printf("%s settings: %s\n", skinmesh::volume::to_string(kVolumeBackends[k]), row.runs[k].result.settings);
+      break;
+    }
+  }
+}
+
+Json volume_run_json(const VolumeMeasurement& m) {
+  Json j = status_json(m);
+  if (m.status != VolumeMeasurement::Status::ok) return j;
+  const VolumeChildResult& r = m.result;
+  j["settings"] = r.settings;
+  j["seconds_domain"] = r.seconds_domain;
+  j["seconds_backend"] = r.seconds_backend;
+  j["seconds_checks"] = r.seconds_checks;
+  j["seconds_total"] = r.seconds_total;
+  Json phases = Json::object();
+  for (int i = 0; i < r.phase_count; ++i) phases[r.phases[i].name] = r.phases[i].seconds;
+  j["backend_phases"] = phases;
+  j["peak_memory_mb"] = r.peak_mb;
+  j["baseline_memory_mb"] = r.baseline_mb;
+  j["tets"] = r.tets;
+  j["vertices"] = r.vertices;
+  j["quality"] = Json{{"min_dihedral_deg", r.min_dihedral},
+                      {"max_dihedral_deg", r.max_dihedral},
+                      {"radius_edge_max", r.radius_edge_max},
+                      {"tets_dihedral_below_5", r.below_5},
+                      {"tets_dihedral_below_10", r.below_10},
+                      {"tets_dihedral_below_15", r.below_15},
+                      {"tets_dihedral_above_165", r.above_165},
+                      {"nonpositive_volumes", r.nonpositive}};
+  j["conformity"] = Json{{"surface_exact", r.surface_exact != 0},
+                         {"surface_triangles", r.surface_triangles},
+                         {"triangles_missing", r.triangles_missing},
+                         {"triangles_wrong_sides", r.triangles_wrong_sides},
+                         {"extra_interface_faces", r.extra_interface_faces},
+                         {"surface_points_moved", r.surface_points_moved},
+                         {"surface_steiner_points", r.surface_steiner_points}};
+  Json targets = Json::array();
+  for (int i = 0; i < r.target_count; ++i) {
+    const VolumeTarget& t = r.targets[i];
+    targets.push_back(Json{{"name", t.name},
+                           {"target", t.target},
+                           {"achieved", t.achieved},
+                           {"met", t.met != 0},
+                           {"violating_tets", t.violating_tets},
+                           {"violating_at_surface", t.violating_at_surface},
+                           {"violating_all_vertices_on_surface", t.violating_all_surface}});
+  }
+  j["targets"] = targets;
+  return j;
+}
+
+Json nullable(double value) { return std::isnan(value) ? Json(nullptr) : Json(value); }
+
+Json volume_row_json(const VolumeRow& row) {
+  Json j{{"molecule", row.name}, {"path", row.path}, {"atoms", row.atoms}};
+  if (!row.read_error.empty()) {
+    j["read_error"] = row.read_error;
+    return j;
+  }
+  j["surface"] = Json{{"seconds", row.seconds_surface},
+                      {"triangles", row.surface_triangles},
+                      {"vertices", row.surface_vertices},
+                      {"shells", row.shells}};
+  if (!row.surface_error.empty()) {
+    j["surface"]["error"] = row.surface_error;
+    return j;
+  }
+  for (std::size_t k = 0; k < kBackendCount; ++k) {
+    j[skinmesh::volume::to_string(kVolumeBackends[k])] = volume_run_json(row.runs[k]);
+  }
+  j["cgal_over_tetgen"] = Json{{"tets", nullable(tets_ratio(row))},
+                               {"seconds_backend", nullable(backend_seconds_ratio(row))},
+                               {"seconds_total", nullable(total_seconds_ratio(row))}};
+  return j;
+}
+
+void write_volume_json_report(const BenchOptions& options, const std::vector<VolumeRow>& rows) {
+  if (options.json_path.empty()) return;
+  Json table = Json::array();
+  for (const VolumeRow& row : rows) table.push_back(volume_row_json(row));
+  Json volume_params = skinmesh::volume::parameters_json(skinmesh::volume::VolumeParameters{});
+  volume_params.erase("backend");  // both, one after the other
+  const VolumeChecks checks = check_volume(rows);
+  const Json json{{"program", kProgram},
+                  {"version", SKINMESH_VERSION},
+                  {"mode", "volume"},
+                  {"options",
+                   {{"directory", options.directory},
+                    {"probe", options.probe},
+                    {"shrink", options.shrink},
+                    {"epsilon", options.epsilon},
+                    {"gamma", options.gamma},
+                    {"repeat", options.repeat},
+                    {"skip_cgal", options.skip_cgal},
+                    {"cgal_max_atoms", options.cgal_max_atoms},
+                    {"cgal_timeout_seconds", options.cgal_timeout},
+                    {"memory_limit_mb", options.memory_limit_mb},
+                    {"volume_parameters", volume_params}}},
+                  {"rows", table},
+                  {"checks", {{"surface_exact", goal_json(checks.exact)}, {"targets_met", goal_json(checks.targets)}}}};
+  write_json_file(options.json_path, json);
+}
+
+int run_volume_bench(const BenchOptions& options) {
+  std::vector<fs::path> paths;
+  for (const std::string& given : options.molecules) paths.push_back(resolve_molecule(given, options.directory));
+  skinmesh::surface::validate(rub_parameters(options));  // fail before any work
+  const skinmesh::volume::VolumeParameters defaults;
+  Progress progress(kProgram, options.quiet);
+  std::printf("%s %s --volume: probe %g A, shrink %g, epsilon %g, gamma %g, repeat %d (fastest kept); the surface "
+              "is meshed once in this process (surf = SkinModel + topology + rub_mesh), then each backend in its own "
+              "process, one after the other\n"
+              "same targets for both backends (VolumeParameters defaults): radius-edge %g, min dihedral %g deg, "
+              "grading %g, cavities %s, outer boundary %s\n"
+              "backend = the backend's own step, total = mesh_volume() (domain + backend + checks); MB = peak RSS of "
+              "the backend's process (or of TetGen's own child), the parent's pages at fork included;\n"
+              "min/max = smallest/largest dihedral angle (deg), RE = largest radius-edge ratio, <5 <10 <15 >165 = "
+              "tets with a dihedral angle below/above that (deg); exact = molecular surface kept exactly\n\n",
+              kProgram, SKINMESH_VERSION, options.probe, options.shrink, options.epsilon, options.gamma,
+              options.repeat, defaults.radius_edge, defaults.min_dihedral, defaults.grading,
+              skinmesh::volume::to_string(defaults.cavities), skinmesh::volume::to_string(defaults.outer_shape));
+  print_volume_header();
+  std::vector<VolumeRow> rows;
+  for (const fs::path& path : paths) {
+    rows.emplace_back();
+    VolumeRow& row = rows.back();
+    skinmesh::surface::SurfaceMesh surface;
+    if (!mesh_row_surface(path, options, progress, row, surface)) {
+      std::printf("%-12s %s: %s\n", row.name.c_str(), row.read_error.empty() ? "surface failed" : "cannot read",
+                  row.read_error.empty() ? row.surface_error.c_str() : row.read_error.c_str());
+      std::fflush(stdout);
+      write_volume_json_report(options, rows);
+      continue;
+    }
+    for (std::size_t k = 0; k < kBackendCount; ++k) {
+      measure_volume_backend(surface, k, options, progress, row);
+      print_volume_run(row, k);
+      write_volume_json_report(options, rows);  // a stopped run still leaves its figures
+    }
+    print_volume_ratios(row);
+  }
+  print_volume_checks(check_volume(rows), rows);
+  const bool all_meshed = std::all_of(rows.begin(), rows.end(), [](const VolumeRow& row) {
+    return row.read_error.empty() && row.surface_error.empty() &&
+           std::none_of(std::begin(row.runs), std::end(row.runs), [](const VolumeMeasurement& m) {
+             return m.status == VolumeMeasurement::Status::failed;
+           });
+  });
+  return all_meshed ? 0 : 1;
+}
+
+// ---------------------------------------------------------------------------------------------
 
 void add_bench_options(CLI::App& app, BenchOptions& options) {
   app.add_option("MOLECULE", options.molecules,
-                 "Molecules to run: names looked up in --dir (e.g. 2lzt) or file paths")
+                 "Molecules to run: names looked up in --dir (e.g. 2lzt) or file paths (--volume: "
+                 "2lzt 1a63 actin-dimer unless given)")
       ->capture_default_str();
   app.add_option("--dir", options.directory, "Folder the molecule names are looked up in")
       ->capture_default_str();
@@ -1177,7 +1674,8 @@ void add_bench_options(CLI::App& app, BenchOptions& options) {
                  "Skip CGAL on molecules with more atoms than this")
       ->capture_default_str();
   app.add_option("--cgal-timeout", options.cgal_timeout,
-                 "Stop a CGAL construction after this many seconds (0 = no limit)")
+                 "Stop a CGAL construction (with --volume: the CGAL backend) after this many seconds "
+                 "(0 = no limit)")
       ->capture_default_str();
   app.add_option("--memory-limit", options.memory_limit_mb,
                  "Fail a construction (ours or CGAL) that needs more than this many MB "
@@ -1189,11 +1687,16 @@ void add_bench_options(CLI::App& app, BenchOptions& options) {
       ->capture_default_str();
   app.add_option("--json", options.json_path, "Also write the table as JSON to this file");
   app.add_flag("-q,--quiet", options.quiet, "No progress lines on stderr");
-  app.add_flag("--mesh", options.mesh,
-               "Surface-meshing table instead: our RUB mesher vs CGAL's skin mesher (1 and 2 "
-               "subdivisions) vs a plain Delaunay triangulation of our samples");
-  app.add_option("--epsilon", options.epsilon, "--mesh: RUB sampling density epsilon")->capture_default_str();
-  app.add_option("--gamma", options.gamma, "--mesh: RUB gamma-ball factor")->capture_default_str();
+  auto* mesh = app.add_flag("--mesh", options.mesh,
+                            "Surface-meshing table instead: our RUB mesher vs CGAL's skin mesher (1 and 2 "
+                            "subdivisions) vs a plain Delaunay triangulation of our samples");
+  auto* volume = app.add_flag("--volume", options.volume,
+                              "Volume-backend table instead: TetGen vs CGAL Mesh_3 around the RUB surface, at "
+                              "the same (default) quality targets");
+  mesh->excludes(volume);
+  app.add_option("--epsilon", options.epsilon, "--mesh, --volume: RUB sampling density epsilon")
+      ->capture_default_str();
+  app.add_option("--gamma", options.gamma, "--mesh, --volume: RUB gamma-ball factor")->capture_default_str();
   app.add_option("--mesh-timeout", options.mesh_timeout,
                  "--mesh: stop our mesher after this many seconds (0 = no limit)")
       ->capture_default_str();
@@ -1234,8 +1737,9 @@ int main(int argc, char** argv) {
       "CGAL's Skin_surface_3 is slow: about 9 s for 2lzt (2,000 atoms) and 60 s for 5,500 atoms; "
       "achbp (16,000 atoms) may take several minutes. Leave it out with --skip-cgal or "
       "--cgal-max-atoms N. CGAL's skin mesher (--mesh) adds marching tetrahedra and subdivision: "
-      "about 18 s for 1hpv before subdivision. Exit code 1 when a molecule could not be read or our "
-      "model (or, with --mesh, our mesher) failed.");
+      "about 18 s for 1hpv before subdivision. The CGAL volume backend (--volume) takes minutes: about "
+      "100 s for 2lzt. Exit code 1 when a molecule could not be read or our model (with --mesh, our "
+      "mesher; with --volume, the surface or a backend) failed.");
   BenchOptions options;
   add_bench_options(app, options);
   try {
@@ -1243,7 +1747,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  if (options.volume && app.get_option("MOLECULE")->count() == 0) options.molecules = kDefaultVolumeMolecules;
   try {
+    if (options.volume) return run_volume_bench(options);
     return options.mesh ? run_mesh_bench(options) : run_bench(options);
   } catch (const std::exception& e) {
     std::cerr << kProgram << ": error: " << e.what() << '\n';

@@ -3,13 +3,25 @@
 #pragma once
 
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <utility>
 
 #include <CLI/CLI.hpp>
 
+#include "skinmesh/io/surface_mesh_io.hpp"
+
 namespace skinmesh::apps {
+
+// The output folders must exist before the meshing starts: finding out at the end would throw
+// the whole run away.
+inline void check_output_folder(const std::string& path) {
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  if (!folder.empty() && !std::filesystem::is_directory(folder)) {
+    throw skinmesh::io::OutputError(path, "folder " + folder.string() + " does not exist");
+  }
+}
 
 // shown: what --help prints after the type, e.g. ">= 0"; requirement: the error message.
 inline CLI::Validator number_check(std::function<bool(double)> accept, const std::string& shown,

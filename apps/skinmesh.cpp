@@ -44,6 +44,7 @@
 
 namespace {
 
+using skinmesh::apps::check_output_folder;
 using skinmesh::apps::MoleculeInput;
 using skinmesh::apps::Progress;
 using skinmesh::surface::Vec3;
@@ -388,15 +389,6 @@ struct SurfaceReport {
 };
 
 // --- checks ---
-
-// The output folders must exist before the meshing starts: finding out at the end would throw
-// the whole run away.
-void check_output_folder(const std::string& path) {
-  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
-  if (!folder.empty() && !std::filesystem::is_directory(folder)) {
-    throw skinmesh::io::OutputError(path, "folder " + folder.string() + " does not exist");
-  }
-}
 
 // Shells whose triangles are missing or do not make one closed oriented manifold piece.
 std::size_t count_bad_shells(const skinmesh::surface::SurfaceQuality& quality) {

@@ -138,6 +138,8 @@ void write_report(const std::string& path, const Json& json) {
 
 int run_volume(const VolumeOptions& options) {
   const CommonOptions& o = options.common;
+  for (const std::string& path : options.outputs) check_output_folder(path);
+  if (!o.report_path.empty()) check_output_folder(o.report_path);
   Progress progress(kProgram, o.quiet);
   const SurfaceStage stage = make_surface(o, progress);
 
@@ -237,6 +239,8 @@ std::vector<std::size_t> coarser(const std::vector<std::size_t>& counts) {
 
 int run_compare(const CompareOptions& options) {
   const CommonOptions& o = options.common;
+  if (!options.svg_path.empty()) check_output_folder(options.svg_path);
+  if (!o.report_path.empty()) check_output_folder(o.report_path);
   Progress progress(kProgram, o.quiet);
   const SurfaceStage stage = make_surface(o, progress);
   progress.begin("meshing the volume with both backends");
@@ -332,6 +336,14 @@ void add_common_options(CLI::App& command, CommonOptions& o) {
   command.add_flag("--allow-surface-steiner", v.allow_surface_steiner,
                    "Let TetGen split molecular-surface triangles (the surface is then no longer the "
                    "RUB mesh itself; the cgal backend always keeps it)");
+  command
+      .add_option("--tetgen-max-dihedral", v.tetgen_max_dihedral,
+                  "TetGen: its optimizer (flips, smoothing) works on tets with a dihedral angle above "
+                  "this, degrees (TetGen's -o/; its own default 165; 0 = that default). Lower removes "
+                  "more slivers but leaves more tets above the radius-edge target")
+      ->check(number_check([](double x) { return x == 0.0 || (x > 90.0 && x < 180.0); }, "0 or (90,180)",
+                           "must be in (90, 180), or 0"))
+      ->capture_default_str();
   command.add_option("--tetgen-switches", v.tetgen_switches, "Extra TetGen switches appended (e.g. V or O7)");
   command.add_flag("--cgal-odt", v.cgal_odt, "CGAL: run ODT smoothing before perturb and exude");
   command.add_flag("--cgal-lloyd", v.cgal_lloyd, "CGAL: run Lloyd smoothing before perturb and exude");

@@ -451,6 +451,8 @@ TEST(VolumeParameters, Validation) {
   rejects([](sv::VolumeParameters& p) { p.grading = -0.1; });
   rejects([](sv::VolumeParameters& p) { p.margin = -5.0; });
   rejects([](sv::VolumeParameters& p) { p.tetgen_switches = "r"; });
+  rejects([](sv::VolumeParameters& p) { p.tetgen_switches = "o2"; });
+  rejects([](sv::VolumeParameters& p) { p.tetgen_max_dihedral = 60.0; });
 }
 
 TEST(VolumeTetgen, MaxVolumeAndSteinerOption) {

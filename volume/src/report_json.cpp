@@ -94,6 +94,7 @@ Json parameters_json(const VolumeParameters& p) {
               {"max_volume", p.max_volume},
               {"grading", p.grading},
               {"allow_surface_steiner", p.allow_surface_steiner},
+              {"tetgen_max_dihedral", p.tetgen_max_dihedral},
               {"tetgen_switches", p.tetgen_switches},
               {"cgal_odt", p.cgal_odt},
               {"cgal_lloyd", p.cgal_lloyd},

@@ -2,7 +2,8 @@
 // point per region, a target size per point), tetrahedralized with
 //   -p (PLC)  -Y (keep the boundary triangles: no Steiner points on them)  -A (regions)
 //   -m (sizes at the input points, interpolated for new points: the grading)
-//   -q<radius-edge>/<min dihedral>  -a<max volume>  -z (0-based)  -Q (quiet)
+//   -q<radius-edge>/<min dihedral>  -a<max volume>  -o/<max dihedral> (optimizer's bound)
+//   -z (0-based)  -Q (quiet)
 // in a forked child process: on bad input TetGen 1.5 throws after freeing its memory, and
 // the double free kills the process before any catch (backend-pitfalls.md).
 #define TETLIBRARY
@@ -31,6 +32,7 @@ std::string tetgen_switches(const VolumeParameters& params) {
   switches += "q" + format_number(params.radius_edge);
   if (params.min_dihedral > 0.0) switches += "/" + format_number(params.min_dihedral);
   if (params.max_volume > 0.0) switches += "a" + format_number(params.max_volume);
+  if (params.tetgen_max_dihedral > 0.0) switches += "o/" + format_number(params.tetgen_max_dihedral);
   switches += params.tetgen_switches;
   return switches;
 }

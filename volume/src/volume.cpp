@@ -62,10 +62,17 @@ void validate(const VolumeParameters& p) {
           "must be in [0, 10]");
   require(finite(p.cgal_optimizer_seconds) && p.cgal_optimizer_seconds >= 0.0,
           "cgal_optimizer_seconds", "must be >= 0");
-  for (char c : p.tetgen_switches) {
+  require(finite(p.tetgen_max_dihedral) && (p.tetgen_max_dihedral == 0.0 ||
+                                            (p.tetgen_max_dihedral > 90.0 && p.tetgen_max_dihedral < 180.0)),
+          "tetgen_max_dihedral", "must be in (90, 180) degrees, or 0 for TetGen's default");
+  const std::string& sw = p.tetgen_switches;
+  for (std::size_t i = 0; i < sw.size(); ++i) {
+    const char c = sw[i];
     // The stage's own switches decide the input (p), numbering (z) and outputs: switches
-    // that change those would break reading the result back.
-    require(c != 'r' && c != 'z' && c != 'o' && c != 'w' && c != 'k' && c != 'g' && c != 'd',
+    // that change those would break reading the result back. 'o/' (optimizer's largest
+    // dihedral) is fine; 'o2' (quadratic tets) is not.
+    const bool quadratic = c == 'o' && (i + 1 >= sw.size() || sw[i + 1] != '/');
+    require(c != 'r' && c != 'z' && !quadratic && c != 'w' && c != 'k' && c != 'g' && c != 'd',
             "tetgen_switches", std::string("switch '") + c + "' is not allowed here");
   }
 }

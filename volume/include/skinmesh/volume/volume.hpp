@@ -71,6 +71,13 @@ struct VolumeParameters {
   // reach the quality targets; the surface is then no longer the RUB mesh itself.
   bool allow_surface_steiner = false;
 
+  // TetGen: its mesh optimizer (flips and smoothing, -o/) works on every tet with a dihedral
+  // angle above this, degrees (TetGen's own default is 165). Slivers have one near 180, so a
+  // tighter bound removes most small dihedral angles (2lzt: 28 tets below 15 deg instead of
+  // 2,055) at the price of some radius-edge ratios above the target (162 tets, worst 2.2).
+  // 0 = TetGen's default.
+  double tetgen_max_dihedral = 150.0;
+
   // TetGen: extra switches appended to the ones the stage builds (e.g. "O7" or "V").
   std::string tetgen_switches;
 
