@@ -25,7 +25,7 @@ bool circumcircle(const Vec3& a, const Vec3& b, const Vec3& c, Vec3& o, double& 
 
 }  // namespace
 
-bool is_candidate_facet(State& st, const DT::Facet& f, Candidate& out) {
+bool restricted_crossing(const State& st, const DT::Facet& f, double reach_factor, Candidate& out) {
   int id[3], n = 0;
   for (int i = 0; i < 4; ++i) {
     if (i == f.second) continue;
@@ -50,7 +50,7 @@ bool is_candidate_facet(State& st, const DT::Facet& f, Candidate& out) {
   if (st.dt.is_infinite(c1) || st.dt.is_infinite(c2)) return false;
   double t1 = (vec(c1->circumcenter()) - o).dot(nrm), t2 = (vec(c2->circumcenter()) - o).dot(nrm);
   if (t1 > t2) std::swap(t1, t2);
-  const double reach = 0.5 * eps * eps * rho_abc;
+  const double reach = reach_factor * rho_abc;
   const double lo = std::max(t1, -reach), hi = std::min(t2, reach);
   if (!(lo < hi)) return false;
   const Vec3 pa = o + lo * nrm, pb = o + hi * nrm;
@@ -71,8 +71,13 @@ bool is_candidate_facet(State& st, const DT::Facet& f, Candidate& out) {
   return true;
 }
 
+bool is_candidate_facet(const State& st, const DT::Facet& f, Candidate& out) {
+  const double eps = st.params.epsilon;
+  return restricted_crossing(st, f, 0.5 * eps * eps, out);
+}
+
+// Only called for marked facets: key is in the lists of its three edges.
 void remove_candidate(State& st, const TriKey& key) {
-  if (st.candidates.erase(key) == 0) return;
   const EdgeKey edges[3] = {edge_key(key[0], key[1]), edge_key(key[1], key[2]), edge_key(key[0], key[2])};
   for (EdgeKey e : edges) {
     auto it = st.edge_triangles.find(e);
@@ -88,30 +93,52 @@ void extract_candidate_triangles(State& st, DT::Vertex_handle v) {
   auto& star = st.scratch_star;
   star.clear();
   st.dt.finite_incident_cells(v, std::back_inserter(star));
-  const int vid = v->info();
   const unsigned int visit = ++st.star_visit;
+  // A triangle vab is a candidate only if its circumradius, at least |va|/2, is below
+  // epsilon/(1-epsilon) rho_vab <= epsilon/(1-epsilon) rho_v: most triangles through v fail on
+  // an edge length alone, before any sample data is read (1% slack against rounding).
+  const double eps = st.params.epsilon;
+  const double reach = 2.02 * eps / (1.0 - eps) * st.samples.rho[v->info()];
+  const double reach2 = reach * reach;
+  const Point& pv = v->point();
   for (const DT::Cell_handle& c : star) {
     c->info().visit = visit;
+    const int iv = c->index(v);
+    bool near[4];
+    for (int j = 0; j < 4; ++j) {
+      const DT::Vertex_handle x = c->vertex(j);
+      near[j] = j != iv && !st.is_far(x) && CGAL::squared_distance(x->point(), pv) < reach2;
+    }
     for (int i = 0; i < 4; ++i) {
-      const int a = c->vertex((i + 1) & 3)->info(), b = c->vertex((i + 2) & 3)->info(), d = c->vertex((i + 3) & 3)->info();
-      if (a < 0 || b < 0 || d < 0) continue;
-      // Triangles through v are new; only the link triangles (opposite v) can be candidates already.
-      const bool through_v = a == vid || b == vid || d == vid;
-      // A triangle through v lies between two cells of the star: examine it from the first one
-      // scanned (star order is deterministic; addresses are not).
-      if (through_v && c->neighbor(i)->info().visit == visit) continue;
-      const TriKey key = tri_key(a, b, d);
-      Candidate cand;
       const DT::Facet f(c, i);
-      // A link facet's candidate mark survives in the cell outside the carved region.
-      const bool was = !through_v && facet_marked(f);
+      // The link triangle (opposite v) existed before, and its Voronoi edge only shrank with
+      // the insertion, so if it was not a candidate it cannot have become one: only a marked
+      // one is examined again. Triangles through v are new.
+      const bool through_v = i != iv;
+      bool was = false;
+      if (through_v) {
+        bool small = true;
+        for (int j = 0; j < 4; ++j)
+          if (j != i && j != iv) small = small && near[j];
+        if (!small) continue;
+        // It lies between two cells of the star: examine it from the first one scanned (star
+        // order is deterministic; addresses are not).
+        if (c->neighbor(i)->info().visit == visit) continue;
+      } else {
+        was = facet_marked(f);
+        if (!was) continue;
+      }
+      const TriKey key = tri_key(c->vertex((i + 1) & 3)->info(), c->vertex((i + 2) & 3)->info(),
+                                 c->vertex((i + 3) & 3)->info());
+      Candidate cand;
       if (is_candidate_facet(st, f, cand)) {
+        // A link facet's mark survives in the cell outside the carved region; the new cell
+        // gets it too.
         mark_facet(f, true);
-        st.candidates[key] = cand;
         if (!was) {
-          st.edge_triangles[edge_key(key[0], key[1])].add(key);
-          st.edge_triangles[edge_key(key[1], key[2])].add(key);
-          st.edge_triangles[edge_key(key[0], key[2])].add(key);
+          st.edge_triangles[edge_key(key[0], key[1])].add(key, cand.normal);
+          st.edge_triangles[edge_key(key[1], key[2])].add(key, cand.normal);
+          st.edge_triangles[edge_key(key[0], key[2])].add(key, cand.normal);
           push_front_edges_of(st, key);
         }
       } else if (was) {

@@ -11,9 +11,7 @@ bool is_front_edge(const State& st, EdgeKey e) {
   const EdgeTriangles& list = it->second;
   if (list.size() == 1) return true;
   if (list.size() == 2 && list.n == 2) {
-    const Vec3& n0 = st.candidates.at(list.tri[0]).normal;
-    const Vec3& n1 = st.candidates.at(list.tri[1]).normal;
-    return n0.dot(n1) < 0.0;
+    return list.normal[0].dot(list.normal[1]) < 0.0;
   }
   return false;
 }

@@ -72,21 +72,29 @@ struct EdgeKeyHash {
   std::size_t operator()(EdgeKey e) const { return static_cast<std::size_t>(mix64(e)); }
 };
 
-// The candidate triangles at one edge: two on a manifold surface, rarely a few more while false
-// candidates exist. Stored inline (no allocation per edge); beyond four only a count is kept,
-// which is enough to know the edge is not a front edge.
+// The candidate triangles at one edge, with their normals (the front test compares them): two
+// on a manifold surface, rarely a few more while false candidates exist. Stored inline (no
+// allocation per edge); beyond four only a count is kept, which is enough to know the edge is
+// not a front edge.
 struct EdgeTriangles {
   std::array<TriKey, 4> tri;
+  std::array<Vec3, 4> normal;
   int n = 0;
   int overflow = 0;
-  void add(const TriKey& k) {
-    if (n < 4) tri[n++] = k;
-    else ++overflow;
+  void add(const TriKey& k, const Vec3& nrm) {
+    if (n < 4) {
+      tri[n] = k;
+      normal[n++] = nrm;
+    } else {
+      ++overflow;
+    }
   }
   void remove(const TriKey& k) {
     for (int i = 0; i < n; ++i)
       if (tri[i] == k) {
-        tri[i] = tri[--n];
+        --n;
+        tri[i] = tri[n];
+        normal[i] = normal[n];
         return;
       }
     if (overflow > 0) --overflow;
@@ -129,8 +137,9 @@ struct State {
   RubParameters params;
   DT dt;
   Samples samples;
-  std::unordered_map<TriKey, Candidate, TriKeyHash> candidates;
-  std::unordered_map<EdgeKey, EdgeTriangles, EdgeKeyHash> edge_triangles;  // candidates at each edge
+  // The candidate triangles S_i: marked in the cells of the triangulation (facet_marked) and
+  // listed, with their normals, at each of their edges.
+  std::unordered_map<EdgeKey, EdgeTriangles, EdgeKeyHash> edge_triangles;
   std::deque<EdgeKey> front;
   RubStats stats;
   int current_shell = -1;
@@ -162,7 +171,12 @@ inline void mark_facet(const DT::Facet& f, bool on) {
 // rub_candidates.cpp: Algorithm 2 on the star of a new sample; removal of destroyed triangles.
 void extract_candidate_triangles(State& st, DT::Vertex_handle v);
 void remove_candidate(State& st, const TriKey& key);
-bool is_candidate_facet(State& st, const DT::Facet& f, Candidate& out);
+// The restricted Delaunay test of a sample facet: circumradius below epsilon/(1-epsilon) rho_abc
+// and its Voronoi edge meets the skin within reach_factor * rho_abc of the circumcentre
+// (candidates: epsilon^2/2; the clean-up's wider window: epsilon). out gets the crossing nearest
+// the circumcentre and the triangle's normal oriented like the skin's there.
+bool restricted_crossing(const State& st, const DT::Facet& f, double reach_factor, Candidate& out);
+bool is_candidate_facet(const State& st, const DT::Facet& f, Candidate& out);
 // rub_front.cpp: front status of an edge and queueing.
 bool is_front_edge(const State& st, EdgeKey e);
 void push_front_edges_of(State& st, const TriKey& key);
