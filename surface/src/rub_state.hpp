@@ -9,9 +9,8 @@
 #include <vector>
 
 #include <CGAL/Delaunay_triangulation_3.h>
-#include <CGAL/Delaunay_triangulation_cell_base_with_circumcenter_3.h>
+#include <CGAL/Delaunay_triangulation_cell_base_3.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Triangulation_cell_base_with_info_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
 #include "skinmesh/surface/rub_mesher.hpp"
@@ -26,8 +25,49 @@ struct FacetMarks {
   unsigned char bits = 0;    // CGAL leaves cell info uninitialised; cells are recycled
   unsigned int visit = 0;    // star scan that last visited the cell (see extract_candidate_triangles)
 };
-using Cb = CGAL::Triangulation_cell_base_with_info_3<FacetMarks, K,
-                                                     CGAL::Delaunay_triangulation_cell_base_with_circumcenter_3<K>>;
+// Cell of D_i: CGAL's Delaunay cell with the facet marks and a circumcentre cache kept inline
+// (CGAL's Delaunay_triangulation_cell_base_with_circumcenter_3 allocates each cached point on
+// the heap, a malloc and a free for nearly every cell the mesher creates).
+template <typename GT, typename Base = CGAL::Delaunay_triangulation_cell_base_3<GT>>
+class RubCell : public Base {
+ public:
+  using Vertex_handle = typename Base::Vertex_handle;
+  using Point_3 = typename GT::Point_3;
+  template <typename TDS2>
+  struct Rebind_TDS {
+    using Other = RubCell<GT, typename Base::template Rebind_TDS<TDS2>::Other>;
+  };
+  using Base::Base;
+
+  FacetMarks& info() { return marks_; }
+  const FacetMarks& info() const { return marks_; }
+  // A cell whose vertices change forgets its circumcentre.
+  void set_vertex(int i, Vertex_handle v) {
+    has_circumcentre_ = false;
+    Base::set_vertex(i, v);
+  }
+  void set_vertices() {
+    has_circumcentre_ = false;
+    Base::set_vertices();
+  }
+  void set_vertices(Vertex_handle v0, Vertex_handle v1, Vertex_handle v2, Vertex_handle v3) {
+    has_circumcentre_ = false;
+    Base::set_vertices(v0, v1, v2, v3);
+  }
+  const Point_3& circumcenter(const GT& gt = GT()) const {
+    if (!has_circumcentre_) {
+      circumcentre_ = Base::circumcenter(gt);
+      has_circumcentre_ = true;
+    }
+    return circumcentre_;
+  }
+
+ private:
+  FacetMarks marks_;
+  mutable Point_3 circumcentre_;
+  mutable bool has_circumcentre_ = false;
+};
+using Cb = RubCell<K>;
 using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
 using DT = CGAL::Delaunay_triangulation_3<K, Tds>;
 using Point = DT::Point;
