@@ -54,19 +54,23 @@ bool restricted_crossing(const State& st, const DT::Facet& f, double reach_facto
   const double lo = std::max(t1, -reach), hi = std::min(t2, reach);
   if (!(lo < hi)) return false;
   const Vec3 pa = o + lo * nrm, pb = o + hi * nrm;
-  const auto roots = st.skin.segment_intersections(pa, pb, s.cell[id[0]]);
+  thread_local std::vector<CellId> cells;  // reused: this runs for every small facet
+  const auto roots = st.skin.segment_intersections(pa, pb, s.cell[id[0]], &cells);
   if (roots.empty()) return false;
   // The crossing nearest o.
   double best = HUGE_VAL, tz = 0;
-  for (double t : roots) {
-    const double tt = lo + t * (hi - lo);
+  CellId cz = cells[0];
+  for (std::size_t k = 0; k < roots.size(); ++k) {
+    const double tt = lo + roots[k] * (hi - lo);
     if (std::abs(tt) < best) {
       best = std::abs(tt);
       tz = tt;
+      cz = cells[k];
     }
   }
   out.z = o + tz * nrm;
-  const Vec3 g = st.skin.normal(out.z, st.skin.locate(out.z, s.cell[id[0]]));
+  // The skin is C^1, so the normal from the crossing's own cell is the one a locate would give.
+  const Vec3 g = st.skin.normal(out.z, cz);
   out.normal = nrm.dot(g) >= 0 ? nrm : Vec3(-nrm);
   return true;
 }

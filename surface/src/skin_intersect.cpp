@@ -35,9 +35,11 @@ int quadratic_roots(double q2, double q1, double q0, double lo, double hi, doubl
 
 }  // namespace
 
-std::vector<double> SkinModel::segment_intersections(const Vec3& a, const Vec3& b, CellId hint) const {
+std::vector<double> SkinModel::segment_intersections(const Vec3& a, const Vec3& b, CellId hint,
+                                                     std::vector<CellId>* cells) const {
   const Impl& m = *impl_;
   std::vector<double> roots;
+  if (cells) cells->clear();
   const Vec3 d = b - a;
   const double len = d.norm();
   if (len == 0.0) return roots;
@@ -71,7 +73,10 @@ std::vector<double> SkinModel::segment_intersections(const Vec3& a, const Vec3& 
     const int nr = quadratic_roots(q2, q1, q0, -t_tol, (t_exit - t) + t_tol, r);
     for (int i = 0; i < nr; ++i) {
       const double tr = std::clamp(t + r[i], 0.0, 1.0);
-      if (roots.empty() || tr - roots.back() > 1e-11) roots.push_back(tr);
+      if (roots.empty() || tr - roots.back() > 1e-11) {
+        roots.push_back(tr);
+        if (cells) cells->push_back(cur);
+      }
     }
     if (next < 0) break;
     came_from = cur;

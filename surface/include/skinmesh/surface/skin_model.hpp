@@ -76,7 +76,9 @@ class SkinModel {
 
   // All crossings of the segment a->b with the skin, as parameters t in [0, 1], ascending.
   // Found per mixed cell in closed form, hopping from cell to cell. hint: a cell near a.
-  std::vector<double> segment_intersections(const Vec3& a, const Vec3& b, CellId hint = -1) const;
+  // cells, when given, gets the mixed cell of each crossing.
+  std::vector<double> segment_intersections(const Vec3& a, const Vec3& b, CellId hint = -1,
+                                            std::vector<CellId>* cells = nullptr) const;
   // First crossing of the ray a + t d (t >= 0, t <= t_max), or nullopt.
   std::optional<double> ray_intersection(const Vec3& a, const Vec3& d, double t_max,
                                          CellId hint = -1) const;
