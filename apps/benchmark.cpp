@@ -1104,26 +1104,31 @@ Json mesh_row_json(const MeshRow& row) {
   return j;
 }
 
+// The options of the tables that mesh the surface (--mesh, --volume), for their JSON.
+Json meshing_options_json(const BenchOptions& options) {
+  return Json{{"directory", options.directory},
+              {"probe", options.probe},
+              {"shrink", options.shrink},
+              {"epsilon", options.epsilon},
+              {"gamma", options.gamma},
+              {"repeat", options.repeat},
+              {"skip_cgal", options.skip_cgal},
+              {"cgal_max_atoms", options.cgal_max_atoms},
+              {"cgal_timeout_seconds", options.cgal_timeout},
+              {"memory_limit_mb", options.memory_limit_mb}};
+}
+
 void write_mesh_json_report(const BenchOptions& options, const std::vector<MeshRow>& rows) {
   if (options.json_path.empty()) return;
   Json table = Json::array();
   for (const MeshRow& row : rows) table.push_back(mesh_row_json(row));
   const MeshGoals g = check_mesh_goals(rows);
+  Json bench_options = meshing_options_json(options);
+  bench_options["mesh_timeout_seconds"] = options.mesh_timeout;
   const Json json{{"program", kProgram},
                   {"version", SKINMESH_VERSION},
                   {"mode", "mesh"},
-                  {"options",
-                   {{"directory", options.directory},
-                    {"probe", options.probe},
-                    {"shrink", options.shrink},
-                    {"epsilon", options.epsilon},
-                    {"gamma", options.gamma},
-                    {"repeat", options.repeat},
-                    {"skip_cgal", options.skip_cgal},
-                    {"cgal_max_atoms", options.cgal_max_atoms},
-                    {"cgal_timeout_seconds", options.cgal_timeout},
-                    {"mesh_timeout_seconds", options.mesh_timeout},
-                    {"memory_limit_mb", options.memory_limit_mb}}},
+                  {"options", bench_options},
                   {"rows", table},
                   {"goals",
                    {{"min_angle_19_5", goal_json(g.min_angle)},
@@ -1186,7 +1191,7 @@ struct VolumeTarget {
   std::size_t violating_tets = 0, violating_at_surface = 0, violating_all_surface = 0;
 };
 struct VolumePhase {
-  char name[24] = {};
+  char name[64] = {};
   double seconds = 0;
 };
 
@@ -1375,8 +1380,8 @@ void measure_volume_backend(const skinmesh::surface::SurfaceMesh& surface, std::
 }
 
 void print_volume_header() {
-  std::printf("%-12s %6s %8s %7s | %-6s %9s %8s %10s %8s %6s | %6s %6s %6s %6s %6s %6s %6s | %5s | %s\n",
-              "molecule", "atoms", "surf(s)", "tris", "", "tets", "verts", "backend(s)", "total(s)", "MB", "min",
+  std::printf("%-12s %6s %8s %7s | %-7s %9s %8s %10s %8s %6s | %6s %6s %6s %6s %6s %6s %6s | %5s | %s\n",
+              "molecule", "atoms", "surf(s)", "tris", "backend", "tets", "verts", "backend(s)", "total(s)", "MB", "min",
               "max", "RE", "<5", "<10", "<15", ">165", "exact", "missed targets / notes");
 }
 
@@ -1388,7 +1393,7 @@ std::string missed_targets(const VolumeChildResult& r) {
     if (t.met) continue;
     const bool lower_bound = std::strcmp(t.name, "min_dihedral") == 0;
     char line[200];
-    std::snprintf(line, sizeof line, "%s%s %s %g: %zu tets (worst %.3g, %zu at the surface)", text.empty() ? "" : "; ",
+    std::snprintf(line, sizeof line, "%s%s %s %g: %zu tets (worst %.4g, %zu at the surface)", text.empty() ? "" : "; ",
                   t.name, lower_bound ? "<" : ">", t.target, t.violating_tets, t.achieved, t.violating_at_surface);
     text += line;
   }
@@ -1428,7 +1433,7 @@ void print_volume_run(const VolumeRow& row, std::size_t k) {
   } else {
     notes = "skipped: " + m.note;
   }
-  std::printf("%-12s %6zu %8.2f %7zu | %-6s %9s %8s %10s %8s %6s | %6s %6s %6s %6s %6s %6s %6s | %5s | %s\n",
+  std::printf("%-12s %6zu %8.2f %7zu | %-7s %9s %8s %10s %8s %6s | %6s %6s %6s %6s %6s %6s %6s | %5s | %s\n",
               row.name.c_str(), row.atoms, row.seconds_surface, row.surface_triangles,
               skinmesh::volume::to_string(kVolumeBackends[k]), c[0].c_str(), c[1].c_str(), c[2].c_str(),
               c[3].c_str(), c[4].c_str(), c[5].c_str(), c[6].c_str(), c[7].c_str(), c[8].c_str(), c[9].c_str(),
@@ -1586,21 +1591,12 @@ void write_volume_json_report(const BenchOptions& options, const std::vector<Vol
   Json volume_params = skinmesh::volume::parameters_json(skinmesh::volume::VolumeParameters{});
   volume_params.erase("backend");  // both, one after the other
   const VolumeChecks checks = check_volume(rows);
+  Json bench_options = meshing_options_json(options);
+  bench_options["volume_parameters"] = volume_params;
   const Json json{{"program", kProgram},
                   {"version", SKINMESH_VERSION},
                   {"mode", "volume"},
-                  {"options",
-                   {{"directory", options.directory},
-                    {"probe", options.probe},
-                    {"shrink", options.shrink},
-                    {"epsilon", options.epsilon},
-                    {"gamma", options.gamma},
-                    {"repeat", options.repeat},
-                    {"skip_cgal", options.skip_cgal},
-                    {"cgal_max_atoms", options.cgal_max_atoms},
-                    {"cgal_timeout_seconds", options.cgal_timeout},
-                    {"memory_limit_mb", options.memory_limit_mb},
-                    {"volume_parameters", volume_params}}},
+                  {"options", bench_options},
                   {"rows", table},
                   {"checks", {{"surface_exact", goal_json(checks.exact)}, {"targets_met", goal_json(checks.targets)}}}};
   write_json_file(options.json_path, json);
@@ -1738,7 +1734,7 @@ int main(int argc, char** argv) {
       "achbp (16,000 atoms) may take several minutes. Leave it out with --skip-cgal or "
       "--cgal-max-atoms N. CGAL's skin mesher (--mesh) adds marching tetrahedra and subdivision: "
       "about 18 s for 1hpv before subdivision. The CGAL volume backend (--volume) takes minutes: about "
-      "100 s for 2lzt. Exit code 1 when a molecule could not be read or our model (with --mesh, our "
+      "110 s for 2lzt, 7.5 min for actin-dimer. Exit code 1 when a molecule could not be read or our model (with --mesh, our "
       "mesher; with --volume, the surface or a backend) failed.");
   BenchOptions options;
   add_bench_options(app, options);
