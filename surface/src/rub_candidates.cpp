@@ -80,19 +80,6 @@ bool is_candidate_facet(const State& st, const DT::Facet& f, Candidate& out) {
   return restricted_crossing(st, f, 0.5 * eps * eps, out);
 }
 
-// Only called for marked facets: key is in the lists of its three edges.
-void remove_candidate(State& st, const TriKey& key) {
-  const EdgeKey edges[3] = {edge_key(key[0], key[1]), edge_key(key[1], key[2]), edge_key(key[0], key[2])};
-  for (EdgeKey e : edges) {
-    auto it = st.edge_triangles.find(e);
-    if (it == st.edge_triangles.end()) continue;
-    auto& list = it->second;
-    list.remove(key);
-    if (list.empty()) st.edge_triangles.erase(it);
-    else if (is_front_edge(st, e)) st.front.push_back(e);
-  }
-}
-
 void extract_candidate_triangles(State& st, DT::Vertex_handle v) {
   auto& star = st.scratch_star;
   star.clear();
@@ -139,12 +126,7 @@ void extract_candidate_triangles(State& st, DT::Vertex_handle v) {
         // A link facet's mark survives in the cell outside the carved region; the new cell
         // gets it too.
         mark_facet(f, true);
-        if (!was) {
-          st.edge_triangles[edge_key(key[0], key[1])].add(key, cand.normal);
-          st.edge_triangles[edge_key(key[1], key[2])].add(key, cand.normal);
-          st.edge_triangles[edge_key(key[0], key[2])].add(key, cand.normal);
-          push_front_edges_of(st, key);
-        }
+        if (!was) add_candidate(st, key, cand.normal);
       } else if (was) {
         mark_facet(f, false);
         remove_candidate(st, key);

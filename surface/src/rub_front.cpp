@@ -5,21 +5,36 @@
 
 namespace skinmesh::surface::rub {
 
-bool is_front_edge(const State& st, EdgeKey e) {
-  const auto it = st.edge_triangles.find(e);
-  if (it == st.edge_triangles.end()) return false;
-  const EdgeTriangles& list = it->second;
+bool is_front(const EdgeTriangles& list) {
   if (list.size() == 1) return true;
-  if (list.size() == 2 && list.n == 2) {
-    return list.normal[0].dot(list.normal[1]) < 0.0;
-  }
+  if (list.size() == 2 && list.n == 2) return list.normal[0].dot(list.normal[1]) < 0.0;
   return false;
 }
 
-void push_front_edges_of(State& st, const TriKey& key) {
+bool is_front_edge(const State& st, EdgeKey e) {
+  const auto it = st.edge_triangles.find(e);
+  return it != st.edge_triangles.end() && is_front(it->second);
+}
+
+void add_candidate(State& st, const TriKey& key, const Vec3& normal) {
   const EdgeKey edges[3] = {edge_key(key[0], key[1]), edge_key(key[1], key[2]), edge_key(key[0], key[2])};
-  for (EdgeKey e : edges)
-    if (is_front_edge(st, e)) st.front.push_back(e);
+  for (EdgeKey e : edges) {
+    EdgeTriangles& list = st.edge_triangles[e];
+    list.add(key, normal);
+    if (is_front(list)) st.front.push_back(e);
+  }
+}
+
+void remove_candidate(State& st, const TriKey& key) {
+  const EdgeKey edges[3] = {edge_key(key[0], key[1]), edge_key(key[1], key[2]), edge_key(key[0], key[2])};
+  for (EdgeKey e : edges) {
+    auto it = st.edge_triangles.find(e);
+    if (it == st.edge_triangles.end()) continue;
+    EdgeTriangles& list = it->second;
+    list.remove(key);
+    if (list.empty()) st.edge_triangles.erase(it);
+    else if (is_front(list)) st.front.push_back(e);
+  }
 }
 
 }  // namespace skinmesh::surface::rub

@@ -210,16 +210,18 @@ inline void mark_facet(const DT::Facet& f, bool on) {
 // Operations of the algorithm, one source file each.
 // rub_candidates.cpp: Algorithm 2 on the star of a new sample; removal of destroyed triangles.
 void extract_candidate_triangles(State& st, DT::Vertex_handle v);
-void remove_candidate(State& st, const TriKey& key);
 // The restricted Delaunay test of a sample facet: circumradius below epsilon/(1-epsilon) rho_abc
 // and its Voronoi edge meets the skin within reach_factor * rho_abc of the circumcentre
 // (candidates: epsilon^2/2; the clean-up's wider window: epsilon). out gets the crossing nearest
 // the circumcentre and the triangle's normal oriented like the skin's there.
 bool restricted_crossing(const State& st, const DT::Facet& f, double reach_factor, Candidate& out);
 bool is_candidate_facet(const State& st, const DT::Facet& f, Candidate& out);
-// rub_front.cpp: front status of an edge and queueing.
+// rub_front.cpp: front status of an edge; adding and removing candidates (marked facets only)
+// in the edge lists, queueing the edges that become front edges.
+bool is_front(const EdgeTriangles& list);
 bool is_front_edge(const State& st, EdgeKey e);
-void push_front_edges_of(State& st, const TriKey& key);
+void add_candidate(State& st, const TriKey& key, const Vec3& normal);
+void remove_candidate(State& st, const TriKey& key);
 // rub_point_placement.cpp: Section 3.3, a new sample for front edge ab (false when none fits).
 bool locate_new_point(State& st, EdgeKey ab, Vec3& v, CellId& v_cell);
 // rub_cleanup.cpp: the restricted Delaunay triangles of the samples, sorted by key.
