@@ -282,14 +282,21 @@ BasicMeasurement<Result> run_isolated(const ChildWork<Result>& work, const Child
   return m;
 }
 
+// The common start of every merge: a failed best is replaced by next; returns whether both
+// runs succeeded, so that their figures are to be folded together.
+template <class M>
+bool both_succeeded(M& best, const M& next) {
+  if (best.status != M::Status::ok) {
+    best = next;
+    return false;
+  }
+  return next.status == M::Status::ok;
+}
+
 // Keeps the fastest time of each phase over repetitions (the least disturbed run) and the
 // largest peak memory.
 void merge_repetition(Measurement& best, const Measurement& next) {
-  if (best.status != Measurement::Status::ok) {
-    best = next;
-    return;
-  }
-  if (next.status != Measurement::Status::ok) return;
+  if (!both_succeeded(best, next)) return;
   for (int phase = 0; phase < 2; ++phase) {
     best.result.seconds[phase] = std::min(best.result.seconds[phase], next.result.seconds[phase]);
     best.result.peak_mb[phase] = std::max(best.result.peak_mb[phase], next.result.peak_mb[phase]);
@@ -818,11 +825,7 @@ double floor_ratio(const MeshRow& row) {
 // Fastest run of each phase, as in the skin-model table; the figures of the mesh are the same
 // in every run (the mesher is deterministic), the memory the largest.
 void merge_rub(RubMeasurement& best, const RubMeasurement& next) {
-  if (best.status != RubMeasurement::Status::ok) {
-    best = next;
-    return;
-  }
-  if (next.status != RubMeasurement::Status::ok) return;
+  if (!both_succeeded(best, next)) return;
   RubChildResult& b = best.result;
   const RubChildResult& n = next.result;
   b.seconds_model = std::min(b.seconds_model, n.seconds_model);
@@ -834,11 +837,7 @@ void merge_rub(RubMeasurement& best, const RubMeasurement& next) {
 }
 
 void merge_cgal_mesh(CgalMeshMeasurement& best, const CgalMeshMeasurement& next) {
-  if (best.status != CgalMeshMeasurement::Status::ok) {
-    best = next;
-    return;
-  }
-  if (next.status != CgalMeshMeasurement::Status::ok) return;
+  if (!both_succeeded(best, next)) return;
   best.result.seconds_build = std::min(best.result.seconds_build, next.result.seconds_build);
   for (int step = 0; step <= 2; ++step) {
     best.result.seconds[step] = std::min(best.result.seconds[step], next.result.seconds[step]);
@@ -1284,11 +1283,7 @@ void mesh_volume_child(const skinmesh::surface::SurfaceMesh& surface,
 
 // Fastest run of each timing, the largest memory; the meshes are the same in every run.
 void merge_volume(VolumeMeasurement& best, const VolumeMeasurement& next) {
-  if (best.status != VolumeMeasurement::Status::ok) {
-    best = next;
-    return;
-  }
-  if (next.status != VolumeMeasurement::Status::ok) return;
+  if (!both_succeeded(best, next)) return;
   VolumeChildResult& b = best.result;
   const VolumeChildResult& n = next.result;
   b.seconds_domain = std::min(b.seconds_domain, n.seconds_domain);
