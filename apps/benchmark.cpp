@@ -46,6 +46,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_checks.hpp"
+#include "huge_pages.hpp"
 #include "peak_memory.hpp"
 #include "progress.hpp"
 #include "skinmesh/io/molecule.hpp"
@@ -1720,6 +1721,7 @@ int run_bench(const BenchOptions& options) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  skinmesh::apps::restart_with_huge_pages(argv);
   CLI::App app(
       "skinmesh_bench: time our SkinModel (and its topology) against CGAL::Skin_surface_3 on the "
       "same skin balls, radius sqrt(2)(r + probe), and check the speed goals.",

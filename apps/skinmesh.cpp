@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_checks.hpp"
+#include "huge_pages.hpp"
 #include "molecule_input.hpp"
 #include "peak_memory.hpp"
 #include "progress.hpp"
@@ -843,6 +844,7 @@ int run_reporting_errors(const Runner& run) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  skinmesh::apps::restart_with_huge_pages(argv);
   CLI::App app(
       "skinmesh: surface and volume meshes of molecular skin surfaces.\n"
       "The skin surface is the smooth closed surface wrapping a molecule: a sphere of radius "
