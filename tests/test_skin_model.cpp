@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "skinmesh/surface/skin_model.hpp"
+#include "test_atoms.hpp"
 
 using skinmesh::surface::CellId;
 using skinmesh::surface::SkinModel;
@@ -44,33 +45,8 @@ namespace {
 const std::string kMoleculeDir = std::string(SKINMESH_SHARED_DIR) + "/data/molecules/";
 constexpr double kSqrt2 = 1.41421356237309504880;
 
-struct Atoms {
-  std::vector<Vec3> centers;
-  std::vector<double> radii;
-};
-
-// Minimal PQR reader (ATOM/HETATM lines, whitespace separated; the last five fields are
-// x y z charge radius). Waters are dropped, as skinmesh::io does by default.
-Atoms read_pqr(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open " + path);
-  Atoms atoms;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("ATOM", 0) != 0 && line.rfind("HETATM", 0) != 0) continue;
-    if (line.find("HOH") != std::string::npos || line.find("WAT") != std::string::npos) continue;
-    std::istringstream ss(line);
-    std::vector<std::string> tok;
-    std::string t;
-    while (ss >> t) tok.push_back(t);
-    if (tok.size() < 6) throw std::runtime_error("bad PQR line in " + path + ": " + line);
-    const std::size_t n = tok.size();
-    atoms.centers.emplace_back(std::stod(tok[n - 5]), std::stod(tok[n - 4]), std::stod(tok[n - 3]));
-    atoms.radii.push_back(std::stod(tok[n - 1]));
-  }
-  if (atoms.centers.empty()) throw std::runtime_error("no atoms in " + path);
-  return atoms;
-}
+using skinmesh_test::Atoms;
+using skinmesh_test::read_pqr;
 
 Vec3 random_unit(std::mt19937_64& rng) {
   std::normal_distribution<double> g(0.0, 1.0);

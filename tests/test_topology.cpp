@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "skinmesh/surface/skin_model.hpp"
+#include "test_atoms.hpp"
 #include "skinmesh/surface/topology.hpp"
 
 using skinmesh::surface::compute_topology;
@@ -43,43 +44,15 @@ namespace {
 const std::string kMoleculeDir = std::string(SKINMESH_SHARED_DIR) + "/data/molecules/";
 constexpr double kSqrt2 = 1.41421356237309504880;
 
-struct Atoms {
-  std::vector<Vec3> centers;
-  std::vector<double> radii;
-};
-
-bool is_water(const std::string& res) {
-  static const std::set<std::string> w = {"HOH", "WAT", "H2O", "DOD", "TIP", "TIP3", "SOL", "SPC"};
-  return w.count(res) > 0;
-}
+using skinmesh_test::Atoms;
+using skinmesh_test::is_water;
+using skinmesh_test::read_pqr;
 
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(' ');
   if (b == std::string::npos) return "";
   const auto e = s.find_last_not_of(' ');
   return s.substr(b, e - b + 1);
-}
-
-// Minimal PQR reader: ATOM/HETATM lines, whitespace separated, last five fields x y z q r.
-Atoms read_pqr(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open " + path);
-  Atoms atoms;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("ATOM", 0) != 0 && line.rfind("HETATM", 0) != 0) continue;
-    std::istringstream ss(line);
-    std::vector<std::string> tok;
-    std::string t;
-    while (ss >> t) tok.push_back(t);
-    if (tok.size() < 6) throw std::runtime_error("bad PQR line: " + line);
-    if (tok.size() >= 4 && is_water(tok[3])) continue;
-    const std::size_t n = tok.size();
-    atoms.centers.emplace_back(std::stod(tok[n - 5]), std::stod(tok[n - 4]), std::stod(tok[n - 3]));
-    atoms.radii.push_back(std::stod(tok[n - 1]));
-  }
-  if (atoms.centers.empty()) throw std::runtime_error("no atoms in " + path);
-  return atoms;
 }
 
 // Minimal PDB reader (fixed columns), Bondi radii by element; waters and alternate locations
