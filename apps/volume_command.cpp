@@ -144,7 +144,14 @@ int run_volume(const VolumeOptions& options) {
   const SurfaceStage stage = make_surface(o, progress);
 
   progress.begin(std::string("meshing the volume (") + volume::to_string(o.volume.backend) + ")");
-  const volume::VolumeResult result = volume::mesh_volume(stage.rub.mesh, o.volume);
+  // A backend's refusal names the molecule it came from (the triangles are in the message).
+  const volume::VolumeResult result = [&] {
+    try {
+      return volume::mesh_volume(stage.rub.mesh, o.volume);
+    } catch (const volume::VolumeError& e) {
+      throw volume::VolumeError(o.input.path + ": volume mesh failed: " + e.what(), e.offending_triangles());
+    }
+  }();
   progress.end();
 
   progress.begin("writing");
