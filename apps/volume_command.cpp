@@ -130,6 +130,15 @@ Json surface_json(const SurfaceStage& s) {
                 {"surface", s.seconds_surface}}}};
 }
 
+// The fields both reports start with, in this order.
+Json report_header(const char* command, const CommonOptions& o, const SurfaceStage& s) {
+  return Json{{"program", kProgram},
+              {"version", SKINMESH_VERSION},
+              {"command", command},
+              {"input", input_json(o, s)},
+              {"options", volume::parameters_json(o.volume)}};
+}
+
 void write_report(const std::string& path, const Json& json) {
   if (!path.empty()) io::write_text_file(path, json.dump(2) + "\n");
 }
@@ -162,17 +171,13 @@ int run_volume(const VolumeOptions& options) {
   }
   const double seconds_write = progress.end();
 
-  Json json{{"program", kProgram},
-            {"version", SKINMESH_VERSION},
-            {"command", "volume"},
-            {"input", input_json(o, stage)},
-            {"options", volume::parameters_json(o.volume)},
-            {"outputs", written},
-            {"surface", surface_json(stage)},
-            {"volume", volume::result_json(result)},
-            {"seconds_write", seconds_write},
-            {"peak_memory_mb", peak_memory_mb()},
-            {"warnings", stage.molecule.warnings}};
+  Json json = report_header("volume", o, stage);
+  json["outputs"] = written;
+  json["surface"] = surface_json(stage);
+  json["volume"] = volume::result_json(result);
+  json["seconds_write"] = seconds_write;
+  json["peak_memory_mb"] = peak_memory_mb();
+  json["warnings"] = stage.molecule.warnings;
   write_report(o.report_path, json);
   if (o.json) {
     std::cout << json.dump(2) << '\n';
@@ -274,19 +279,15 @@ int run_compare(const CompareOptions& options) {
   for (const auto& run : runs) {
     Json entry{{"backend", volume::to_string(run.backend)}, {"ok", run.ok}, {"seconds", run.seconds}};
     if (run.ok) entry["result"] = volume::result_json(run.result);
-    if (!run.ok) entry["error"] = run.error;
+    else entry["error"] = run.error;
     backends.push_back(entry);
   }
-  Json json{{"program", kProgram},
-            {"version", SKINMESH_VERSION},
-            {"command", "compare"},
-            {"input", input_json(o, stage)},
-            {"options", volume::parameters_json(o.volume)},
-            {"histogram_svg", series.empty() ? Json(nullptr) : Json(svg)},
-            {"surface", surface_json(stage)},
-            {"backends", backends},
-            {"peak_memory_mb", peak_memory_mb()},
-            {"warnings", stage.molecule.warnings}};
+  Json json = report_header("compare", o, stage);
+  json["histogram_svg"] = series.empty() ? Json(nullptr) : Json(svg);
+  json["surface"] = surface_json(stage);
+  json["backends"] = backends;
+  json["peak_memory_mb"] = peak_memory_mb();
+  json["warnings"] = stage.molecule.warnings;
   write_report(o.report_path, json);
   if (o.json) {
     std::cout << json.dump(2) << '\n';

@@ -13,6 +13,7 @@ add_library(skinmesh_io
   src/write_surface_obj.cpp
   src/write_surface_ply.cpp
   src/write_surface_stl.cpp
+  src/vtk_xml_writer.cpp
   src/write_surface_vtp.cpp
   src/write_volume_mesh.cpp
   src/write_volume_vtu.cpp

@@ -2,16 +2,11 @@
 // triangles as polys, point data `normal` (Float64 x3, also the Normals attribute so viewers
 // shade with it) and `local_length_scale` (Float64), cell data `shell` (Int32). The array
 // names are the ones ../shared/docs/mesh-conventions.md fixes.
-#include <stdexcept>
 #include <string>
 
-#include <vtkCallbackCommand.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
-#include <vtkCommand.h>
 #include <vtkDoubleArray.h>
-#include <vtkErrorCode.h>
-#include <vtkExecutive.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
@@ -21,6 +16,7 @@
 #include <vtkXMLPolyDataWriter.h>
 
 #include "skinmesh/io/surface_mesh_io.hpp"
+#include "vtk_xml_writer.hpp"
 
 namespace skinmesh::io {
 
@@ -89,32 +85,10 @@ vtkSmartPointer<vtkPolyData> make_poly_data(const TriangleMeshData& mesh) {
   return poly;
 }
 
-// VTK reports failures as error events; without an observer it prints them to stderr. Keep the
-// first message (the cause; the pipeline's "returned failure" follows it) for the exception.
-void remember_error(vtkObject*, unsigned long, void* client_data, void* call_data) {
-  auto* message = static_cast<std::string*>(client_data);
-  if (message->empty()) *message = call_data ? static_cast<const char*>(call_data) : "unknown VTK error";
-}
-
 void write_poly_data(const std::string& file, vtkPolyData* poly) {
-  std::string error_message;
-  vtkNew<vtkCallbackCommand> on_error;
-  on_error->SetCallback(remember_error);
-  on_error->SetClientData(&error_message);
-
   vtkNew<vtkXMLPolyDataWriter> writer;
-  writer->AddObserver(vtkCommand::ErrorEvent, on_error);
-  writer->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, on_error);
-  writer->SetFileName(file.c_str());
   writer->SetInputData(poly);
-  writer->SetDataModeToBinary();
-  writer->SetCompressorTypeToZLib();
-  writer->SetHeaderTypeToUInt64();  // block headers that cannot overflow on very large meshes
-  const int ok = writer->Write();
-  const unsigned long code = writer->GetErrorCode();
-  if (ok == 1 && code == vtkErrorCode::NoError) return;
-  if (error_message.empty()) error_message = vtkErrorCode::GetStringFromErrorCode(code);
-  throw std::runtime_error(error_message);
+  detail::run_vtk_xml_writer(writer, file);
 }
 
 }  // namespace

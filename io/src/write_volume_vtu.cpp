@@ -1,17 +1,12 @@
 // VTK XML output of a tet mesh through VTK's own writers: the tets as an UnstructuredGrid
 // (.vtu) and the boundary triangles as PolyData (.boundary.vtp) over the same points, both
 // binary and zlib-compressed, with the array names mesh-conventions.md fixes.
-#include <stdexcept>
 #include <string>
 
-#include <vtkCallbackCommand.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkCellType.h>
-#include <vtkCommand.h>
 #include <vtkDoubleArray.h>
-#include <vtkErrorCode.h>
-#include <vtkExecutive.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkPoints.h>
@@ -20,10 +15,10 @@
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLPolyDataWriter.h>
 #include <vtkXMLUnstructuredGridWriter.h>
-#include <vtkXMLWriter.h>
 
 #include "skinmesh/io/surface_mesh_io.hpp"
 #include "skinmesh/io/volume_mesh_io.hpp"
+#include "vtk_xml_writer.hpp"
 
 namespace skinmesh::io {
 
@@ -57,30 +52,6 @@ vtkSmartPointer<vtkDoubleArray> make_double_array(const std::string& name, const
   return array;
 }
 
-// VTK reports failures as error events (printed to stderr without an observer); the first
-// message is the cause and goes into the exception.
-void remember_error(vtkObject*, unsigned long, void* client_data, void* call_data) {
-  auto* message = static_cast<std::string*>(client_data);
-  if (message->empty()) *message = call_data ? static_cast<const char*>(call_data) : "unknown VTK error";
-}
-
-void run_writer(vtkXMLWriter* writer, const std::string& file) {
-  std::string error_message;
-  vtkNew<vtkCallbackCommand> on_error;
-  on_error->SetCallback(remember_error);
-  on_error->SetClientData(&error_message);
-  writer->AddObserver(vtkCommand::ErrorEvent, on_error);
-  writer->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, on_error);
-  writer->SetFileName(file.c_str());
-  writer->SetDataModeToBinary();
-  writer->SetCompressorTypeToZLib();
-  const int ok = writer->Write();
-  const unsigned long code = writer->GetErrorCode();
-  if (ok == 1 && code == vtkErrorCode::NoError) return;
-  if (error_message.empty()) error_message = vtkErrorCode::GetStringFromErrorCode(code);
-  throw std::runtime_error(error_message);
-}
-
 }  // namespace
 
 void write_vtu(const std::string& path, const TetMeshData& mesh) {
@@ -99,7 +70,7 @@ void write_vtu(const std::string& path, const TetMeshData& mesh) {
   write_atomically(path, [&grid](const std::string& temp) {
     vtkNew<vtkXMLUnstructuredGridWriter> writer;
     writer->SetInputData(grid);
-    run_writer(writer, temp);
+    detail::run_vtk_xml_writer(writer, temp);
   });
 }
 
@@ -119,7 +90,7 @@ void write_boundary_vtp(const std::string& path, const TetMeshData& mesh) {
   write_atomically(path, [&poly](const std::string& temp) {
     vtkNew<vtkXMLPolyDataWriter> writer;
     writer->SetInputData(poly);
-    run_writer(writer, temp);
+    detail::run_vtk_xml_writer(writer, temp);
   });
 }
 
