@@ -20,6 +20,7 @@
 
 #include "skinmesh/io/molecule.hpp"
 #include "skinmesh/io/read_molecule.hpp"
+#include "test_scratch.hpp"
 
 namespace io = skinmesh::io;
 namespace fs = std::filesystem;
@@ -32,22 +33,7 @@ std::string shared_molecule(const std::string& name) {
 
 std::string fixture(const std::string& name) { return std::string(SKINMESH_TEST_DATA) + "/io/" + name; }
 
-// A fresh folder for files a test writes itself (CRLF bytes, unreadable files, random atoms).
-fs::path scratch_dir() {
-  fs::path dir = fs::temp_directory_path() / ("skinmesh_test_io_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
-
-// Removes the scratch folder after the last test of the process.
-class ScratchCleanup : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ignored;
-    fs::remove_all(scratch_dir(), ignored);
-  }
-};
-const ::testing::Environment* const kScratchCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
+using skinmesh_test::scratch_dir;
 
 std::string write_file(const std::string& name, const std::string& bytes) {
   fs::path path = scratch_dir() / name;

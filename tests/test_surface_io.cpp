@@ -31,6 +31,7 @@
 #include <vtkXMLPolyDataReader.h>
 
 #include "skinmesh/io/surface_mesh_io.hpp"
+#include "test_scratch.hpp"
 
 namespace io = skinmesh::io;
 namespace fs = std::filesystem;
@@ -40,20 +41,7 @@ namespace {
 using Point = std::array<double, 3>;
 using Triangle = std::array<int, 3>;
 
-fs::path scratch_dir() {
-  fs::path dir = fs::temp_directory_path() / ("skinmesh_test_surface_io_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
-
-class ScratchCleanup : public ::testing::Environment {
- public:
-  void TearDown() override {
-    std::error_code ignored;
-    fs::remove_all(scratch_dir(), ignored);
-  }
-};
-const ::testing::Environment* const kScratchCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
+using skinmesh_test::scratch_dir;
 
 // A fresh empty folder per test, so leftover files are easy to spot.
 fs::path test_dir() {
