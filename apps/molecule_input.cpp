@@ -1,6 +1,7 @@
 #include "molecule_input.hpp"
 
 #include <iostream>
+#include <stdexcept>
 
 #include "cli_checks.hpp"
 
@@ -57,6 +58,22 @@ io::Molecule read_input_molecule(const MoleculeInput& input) {
 void print_warnings(const io::Molecule& molecule, const std::string& program) {
   for (const std::string& warning : molecule.warnings) {
     std::cerr << program << ": warning: " << warning << '\n';
+  }
+}
+
+std::vector<surface::Vec3> atom_centres(const io::Molecule& molecule) {
+  std::vector<surface::Vec3> centres;
+  centres.reserve(molecule.size());
+  for (const auto& p : molecule.positions) centres.emplace_back(p[0], p[1], p[2]);
+  return centres;
+}
+
+surface::SkinModel build_skin_model(const io::Molecule& molecule, const std::vector<surface::Vec3>& centres,
+                                    const surface::SkinParameters& params) {
+  try {
+    return surface::SkinModel(centres, molecule.radii, params);
+  } catch (const std::invalid_argument& e) {
+    throw io::InputError(molecule.source, 0, std::string("cannot build a skin: ") + e.what());
   }
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -29,6 +30,15 @@ void add_molecule_options(CLI::App& command, MoleculeInput& input);
 
 // Reads the molecule; InputError (naming file and line) propagates to the caller.
 io::Molecule read_input_molecule(const MoleculeInput& input);
+
+// The atom centres as the skin model takes them.
+std::vector<surface::Vec3> atom_centres(const io::Molecule& molecule);
+
+// The skin model of the molecule's atoms. The model's constructor rejects inputs that leave no
+// ball (every atom of radius 0 with probe 0) with std::invalid_argument; that is the input's
+// fault, so it is rethrown as an InputError against the file.
+surface::SkinModel build_skin_model(const io::Molecule& molecule, const std::vector<surface::Vec3>& centres,
+                                    const surface::SkinParameters& params);
 
 // Prints the reader's warnings (merged duplicates, dropped waters, ...) to stderr.
 void print_warnings(const io::Molecule& molecule, const std::string& program);

@@ -45,6 +45,8 @@
 
 namespace {
 
+using skinmesh::apps::atom_centres;
+using skinmesh::apps::build_skin_model;
 using skinmesh::apps::check_output_folder;
 using skinmesh::apps::MoleculeInput;
 using skinmesh::apps::Progress;
@@ -112,13 +114,6 @@ struct InfoReport {
   std::vector<std::string> warnings;
 };
 
-std::vector<Vec3> atom_centres(const skinmesh::io::Molecule& molecule) {
-  std::vector<Vec3> centres;
-  centres.reserve(molecule.size());
-  for (const auto& p : molecule.positions) centres.emplace_back(p[0], p[1], p[2]);
-  return centres;
-}
-
 std::array<Vec3, 2> bounding_box(const std::vector<Vec3>& points) {
   constexpr double inf = std::numeric_limits<double>::infinity();
   std::array<Vec3, 2> box{Vec3::Constant(inf), Vec3::Constant(-inf)};
@@ -127,19 +122,6 @@ std::array<Vec3, 2> bounding_box(const std::vector<Vec3>& points) {
     box[1] = box[1].cwiseMax(p);
   }
   return box;
-}
-
-// The model's constructor rejects inputs that leave no ball (every atom of radius 0 with
-// probe 0) with std::invalid_argument; that is the input's fault, so report it against the file.
-skinmesh::surface::SkinModel build_skin_model(const skinmesh::io::Molecule& molecule,
-                                              const std::vector<Vec3>& centres,
-                                              const skinmesh::surface::SkinParameters& params) {
-  try {
-    return skinmesh::surface::SkinModel(centres, molecule.radii, params);
-  } catch (const std::invalid_argument& e) {
-    throw skinmesh::io::InputError(molecule.source, 0,
-                                   std::string("cannot build a skin: ") + e.what());
-  }
 }
 
 std::size_t count_cavities(const skinmesh::surface::SkinTopology& topology) {

@@ -84,26 +84,20 @@ SurfaceStage make_surface(const CommonOptions& options, Progress& progress) {
   stage.seconds_read = progress.end();
   if (!options.quiet) print_warnings(stage.molecule, kProgram);
 
-  std::vector<surface::Vec3> centres;
-  for (const auto& p : stage.molecule.positions) centres.emplace_back(p[0], p[1], p[2]);
   progress.begin("building the skin model");
-  std::unique_ptr<surface::SkinModel> model;
-  try {
-    model = std::make_unique<surface::SkinModel>(centres, stage.molecule.radii, options.input.skin_parameters());
-  } catch (const std::invalid_argument& e) {
-    throw io::InputError(stage.molecule.source, 0, std::string("cannot build a skin: ") + e.what());
-  }
+  const surface::SkinModel model =
+      build_skin_model(stage.molecule, atom_centres(stage.molecule), options.input.skin_parameters());
   stage.seconds_model = progress.end();
 
   progress.begin("computing the topology");
-  const surface::SkinTopology topology = surface::compute_topology(*model);
+  const surface::SkinTopology topology = surface::compute_topology(model);
   stage.seconds_topology = progress.end();
 
   progress.begin("meshing the surface");
   surface::RubParameters rub;
   rub.epsilon = options.epsilon;
   rub.gamma = options.gamma;
-  stage.rub = surface::rub_mesh(*model, topology, rub);
+  stage.rub = surface::rub_mesh(model, topology, rub);
   stage.seconds_surface = progress.end();
   stage.shells = stage.rub.mesh.shells.size();
   for (const auto& shell : stage.rub.mesh.shells) stage.cavities += shell.cavity;
