@@ -86,6 +86,14 @@ void put_number(std::ostream& out, double value) {
   out.write(text, result.ptr - text);
 }
 
+void put_point(std::ostream& out, const std::array<double, 3>& p) {
+  put_number(out, p[0]);
+  out << ' ';
+  put_number(out, p[1]);
+  out << ' ';
+  put_number(out, p[2]);
+}
+
 }  // namespace detail
 
 void write_text_file(const std::string& path, const std::string& text) {

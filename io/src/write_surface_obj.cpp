@@ -12,11 +12,8 @@ namespace skinmesh::io {
 namespace {
 
 void put_vector_line(std::ostream& out, const char* tag, const std::array<double, 3>& v) {
-  out << tag;
-  for (const double x : v) {
-    out << ' ';
-    detail::put_number(out, x);
-  }
+  out << tag << ' ';
+  detail::put_point(out, v);
   out << '\n';
 }
 

@@ -13,11 +13,7 @@ namespace {
 void put_off(std::ostream& out, const TriangleMeshData& mesh) {
   out << "OFF\n" << mesh.vertices.size() << ' ' << mesh.triangles.size() << " 0\n";
   for (const auto& p : mesh.vertices) {
-    detail::put_number(out, p[0]);
-    out << ' ';
-    detail::put_number(out, p[1]);
-    out << ' ';
-    detail::put_number(out, p[2]);
+    detail::put_point(out, p);
     out << '\n';
   }
   for (const auto& t : mesh.triangles) out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';

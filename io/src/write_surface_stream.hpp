@@ -3,6 +3,7 @@
 // ones. Internal to skinmesh_io.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -19,6 +20,9 @@ void write_stream_atomically(const std::string& path, const std::function<void(s
 
 // The shortest decimal text that reads back as the same double, so text formats lose nothing.
 void put_number(std::ostream& out, double value);
+
+// The three coordinates of p as put_number writes them, separated by single spaces.
+void put_point(std::ostream& out, const std::array<double, 3>& p);
 
 // Writes value's bytes least significant first, whatever the host's byte order.
 template <class T>

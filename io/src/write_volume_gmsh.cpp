@@ -117,11 +117,7 @@ void write_body(std::ostream& out, const TetMeshData& mesh) {
   out << "3 " << node_entity << " 0 " << n << '\n';
   for (std::size_t i = 1; i <= n; ++i) out << i << '\n';
   for (const auto& p : mesh.points) {
-    detail::put_number(out, p[0]);
-    out << ' ';
-    detail::put_number(out, p[1]);
-    out << ' ';
-    detail::put_number(out, p[2]);
+    detail::put_point(out, p);
     out << '\n';
   }
   out << "$EndNodes\n";

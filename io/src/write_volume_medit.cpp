@@ -14,11 +14,8 @@ void write_body(std::ostream& out, const TetMeshData& mesh) {
   out << "MeshVersionFormatted 2\nDimension 3\n";
   out << "Vertices\n" << mesh.points.size() << '\n';
   for (const auto& p : mesh.points) {
-    for (double v : p) {
-      detail::put_number(out, v);
-      out << ' ';
-    }
-    out << "0\n";
+    detail::put_point(out, p);
+    out << " 0\n";
   }
   out << "Triangles\n" << mesh.triangles.size() << '\n';
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
