@@ -26,6 +26,7 @@ find_package(ZLIB REQUIRED)
 find_package(CLI11 CONFIG QUIET)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(TBB QUIET)
+find_package(tsl-robin-map REQUIRED)
 
 set(SKINMESH_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder with the shared molecules (data/molecules) used by tests and benchmarks")

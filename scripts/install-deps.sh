@@ -16,6 +16,7 @@ PACKAGES=(
   nlohmann-json3-dev
   libbenchmark-dev
   libtbb-dev
+  robin-map-dev
 )
 
 missing=()

@@ -10,7 +10,8 @@ namespace skinmesh::surface::rub {
 
 namespace {
 
-// Circumcentre and circumradius of triangle abc (relative to a, to keep digits).
+// Circumcentre and circumradius of triangle abc (relative to a, to keep digits), and its
+// plane normal.
 bool circumcircle(const Vec3& a, const Vec3& b, const Vec3& c, Vec3& o, double& r, Vec3& n) {
   const Vec3 ab = b - a, ac = c - a;
   const Vec3 w = ab.cross(ac);
@@ -19,7 +20,7 @@ bool circumcircle(const Vec3& a, const Vec3& b, const Vec3& c, Vec3& o, double& 
   const Vec3 rel = (ac.squaredNorm() * w.cross(ab) + ab.squaredNorm() * ac.cross(w)) / (2.0 * w2);
   o = a + rel;
   r = rel.norm();
-  n = w / std::sqrt(w2);
+  n = plane_normal(a, b, c);
   return true;
 }
 
@@ -71,7 +72,8 @@ bool restricted_crossing(const State& st, const DT::Facet& f, double reach_facto
   out.z = o + tz * nrm;
   // The skin is C^1, so the normal from the crossing's own cell is the one a locate would give.
   const Vec3 g = st.skin.normal(out.z, cz);
-  out.normal = nrm.dot(g) >= 0 ? nrm : Vec3(-nrm);
+  out.flipped = nrm.dot(g) < 0;
+  out.normal = out.flipped ? Vec3(-nrm) : nrm;
   return true;
 }
 
@@ -126,7 +128,7 @@ void extract_candidate_triangles(State& st, DT::Vertex_handle v) {
         // A link facet's mark survives in the cell outside the carved region; the new cell
         // gets it too.
         mark_facet(f, true);
-        if (!was) add_candidate(st, key, cand.normal);
+        if (!was) add_candidate(st, key, cand.flipped);
       } else if (was) {
         mark_facet(f, false);
         remove_candidate(st, key);

@@ -18,7 +18,7 @@ void Samples::add_to_grid(int id) {
                                      static_cast<std::int64_t>(std::floor(c.z())));
   const auto [it, fresh] = grid_head.try_emplace(key, id);
   grid_next.push_back(fresh ? -1 : it->second);
-  it->second = id;
+  it.value() = id;
 }
 
 bool Samples::in_union_of_balls(const Vec3& x, double rho_x, double gamma) const {

@@ -5,23 +5,42 @@
 
 namespace skinmesh::surface::rub {
 
-bool is_front(const EdgeTriangles& list) {
+namespace {
+
+// Outward normal of the candidate triangle (a, b, third i) of the edge list.
+Vec3 candidate_normal(const Samples& s, int a, int b, const EdgeTriangles& list, int i) {
+  const TriKey k = tri_key(a, b, list.third[i]);
+  const Vec3 n = plane_normal(s.pos[k[0]], s.pos[k[1]], s.pos[k[2]]);
+  return list.is_flipped(i) ? Vec3(-n) : n;
+}
+
+int third_vertex(const TriKey& key, EdgeKey e) {
+  const int a = edge_a(e), b = edge_b(e);
+  return key[0] != a && key[0] != b ? key[0] : (key[1] != a && key[1] != b ? key[1] : key[2]);
+}
+
+}  // namespace
+
+bool is_front(const Samples& s, EdgeKey e, const EdgeTriangles& list) {
   if (list.size() == 1) return true;
-  if (list.size() == 2 && list.n == 2) return list.normal[0].dot(list.normal[1]) < 0.0;
+  if (list.size() == 2 && list.n == 2) {
+    const int a = edge_a(e), b = edge_b(e);
+    return candidate_normal(s, a, b, list, 0).dot(candidate_normal(s, a, b, list, 1)) < 0.0;
+  }
   return false;
 }
 
 bool is_front_edge(const State& st, EdgeKey e) {
   const auto it = st.edge_triangles.find(e);
-  return it != st.edge_triangles.end() && is_front(it->second);
+  return it != st.edge_triangles.end() && is_front(st.samples, e, it->second);
 }
 
-void add_candidate(State& st, const TriKey& key, const Vec3& normal) {
+void add_candidate(State& st, const TriKey& key, bool flipped) {
   const EdgeKey edges[3] = {edge_key(key[0], key[1]), edge_key(key[1], key[2]), edge_key(key[0], key[2])};
   for (EdgeKey e : edges) {
     EdgeTriangles& list = st.edge_triangles[e];
-    list.add(key, normal);
-    if (is_front(list)) st.front.push_back(e);
+    list.add(third_vertex(key, e), flipped);
+    if (is_front(st.samples, e, list)) st.front.push_back(e);
   }
 }
 
@@ -30,10 +49,10 @@ void remove_candidate(State& st, const TriKey& key) {
   for (EdgeKey e : edges) {
     auto it = st.edge_triangles.find(e);
     if (it == st.edge_triangles.end()) continue;
-    EdgeTriangles& list = it->second;
-    list.remove(key);
+    EdgeTriangles& list = it.value();
+    list.remove(third_vertex(key, e));
     if (list.empty()) st.edge_triangles.erase(it);
-    else if (is_front(list)) st.front.push_back(e);
+    else if (is_front(st.samples, e, list)) st.front.push_back(e);
   }
 }
 

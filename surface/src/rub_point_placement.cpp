@@ -12,9 +12,8 @@ namespace skinmesh::surface::rub {
 
 namespace {
 
-// Side (+1 or -1 along u) of the third vertex of candidate triangle key opposite edge ab.
-double side_of_third(const State& st, const TriKey& key, int a, int b, const Vec3& t, const Vec3& u) {
-  const int c = key[0] != a && key[0] != b ? key[0] : (key[1] != a && key[1] != b ? key[1] : key[2]);
+// Side (+1 or -1 along u) of the third vertex c of a candidate triangle abc.
+double side_of_third(const State& st, int c, const Vec3& t, const Vec3& u) {
   return (st.samples.pos[c] - t).dot(u) >= 0 ? 1.0 : -1.0;
 }
 
@@ -55,7 +54,7 @@ bool locate_new_point(State& st, EdgeKey ab, Vec3& v, CellId& v_cell) {
   // Away from the candidate triangles: opposite the third vertex when they all lie on one side.
   const auto& tris = it->second;
   double side_sum = 0;
-  for (const TriKey& k : tris) side_sum += side_of_third(st, k, a, b, t, u);
+  for (const int c : tris) side_sum += side_of_third(st, c, t, u);
   const double side = side_sum > 0 ? -1.0 : 1.0;
   // When v' lands in the union of balls, walk on along w'y' towards w, as the paper argues v
   // exists between m and w; w is at least epsilon/(1-epsilon) rho from a and b.

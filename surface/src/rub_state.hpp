@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <deque>
 #include <unordered_map>
@@ -12,6 +13,7 @@
 #include <CGAL/Delaunay_triangulation_cell_base_3.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
+#include <tsl/robin_map.h>
 
 #include "skinmesh/surface/rub_mesher.hpp"
 
@@ -109,46 +111,58 @@ struct TriKeyHash {
   }
 };
 struct EdgeKeyHash {
-  std::size_t operator()(EdgeKey e) const { return static_cast<std::size_t>(mix64(e)); }
+  std::size_t operator()(EdgeKey e) const noexcept { return static_cast<std::size_t>(mix64(e)); }
 };
 
-// The candidate triangles at one edge, with their normals (the front test compares them): two
-// on a manifold surface, rarely a few more while false candidates exist. Stored inline (no
-// allocation per edge); beyond four only a count is kept, which is enough to know the edge is
-// not a front edge.
+// Unit normal of the plane of sample triangle p0 p1 p2 (ids sorted): the one formula for it, so
+// the candidate test and the front test see the same vector bit for bit.
+inline Vec3 plane_normal(const Vec3& p0, const Vec3& p1, const Vec3& p2) {
+  const Vec3 w = (p1 - p0).cross(p2 - p0);
+  return w / std::sqrt(w.squaredNorm());
+}
+
+// The candidate triangles at one edge ab, each as its third vertex and whether its outward
+// normal is minus its plane normal (the normal itself is recomputed from the samples when the
+// front test needs it: 24 bytes an edge instead of 152). Two on a manifold surface, rarely a
+// few more while false candidates exist; beyond four only a count is kept, which is enough to
+// know the edge is not a front edge.
 struct EdgeTriangles {
-  std::array<TriKey, 4> tri;
-  std::array<Vec3, 4> normal;
-  int n = 0;
+  std::array<int, 4> third;
+  unsigned char flipped = 0;  // bit i: triangle i's outward normal is -plane_normal
+  unsigned char n = 0;
   int overflow = 0;
-  void add(const TriKey& k, const Vec3& nrm) {
+  void add(int c, bool flip) {
     if (n < 4) {
-      tri[n] = k;
-      normal[n++] = nrm;
+      third[n] = c;
+      flipped = static_cast<unsigned char>(flip ? flipped | (1u << n) : flipped & ~(1u << n));
+      ++n;
     } else {
       ++overflow;
     }
   }
-  void remove(const TriKey& k) {
+  void remove(int c) {
     for (int i = 0; i < n; ++i)
-      if (tri[i] == k) {
+      if (third[i] == c) {
         --n;
-        tri[i] = tri[n];
-        normal[i] = normal[n];
+        third[i] = third[n];
+        const bool last = (flipped >> n) & 1u;
+        flipped = static_cast<unsigned char>(last ? flipped | (1u << i) : flipped & ~(1u << i));
         return;
       }
     if (overflow > 0) --overflow;
   }
+  bool is_flipped(int i) const { return (flipped >> i) & 1u; }
   std::size_t size() const { return static_cast<std::size_t>(n + overflow); }
   bool empty() const { return size() == 0; }
-  const TriKey* begin() const { return tri.data(); }
-  const TriKey* end() const { return tri.data() + n; }
+  const int* begin() const { return third.data(); }
+  const int* end() const { return third.data() + n; }
 };
 
 // A candidate surface triangle: small and restricted Delaunay (Algorithm 2).
 struct Candidate {
-  Vec3 normal;  // unit, oriented out of the skin body (the skin normal at z)
-  Vec3 z;       // where its Voronoi edge meets the skin
+  Vec3 normal;           // unit, oriented out of the skin body (the skin normal at z)
+  Vec3 z;                // where its Voronoi edge meets the skin
+  bool flipped = false;  // normal is -plane_normal of the sorted vertices
 };
 
 // Samples on the skin with their gamma-balls; a uniform grid answers "which samples are near".
@@ -164,7 +178,7 @@ struct Samples {
 
   // Uniform grid of samples: per occupied cell the last sample added, chained through grid_next.
   double grid_h = 1.0;
-  std::unordered_map<std::uint64_t, int, EdgeKeyHash> grid_head;
+  tsl::robin_map<std::uint64_t, int, EdgeKeyHash> grid_head;
   std::vector<int> grid_next;
   std::uint64_t grid_key(std::int64_t i, std::int64_t j, std::int64_t k) const;
   void add_to_grid(int id);
@@ -178,8 +192,8 @@ struct State {
   DT dt;
   Samples samples;
   // The candidate triangles S_i: marked in the cells of the triangulation (facet_marked) and
-  // listed, with their normals, at each of their edges.
-  std::unordered_map<EdgeKey, EdgeTriangles, EdgeKeyHash> edge_triangles;
+  // listed at each of their edges (an open-addressing map: one cache line a lookup).
+  tsl::robin_map<EdgeKey, EdgeTriangles, EdgeKeyHash> edge_triangles;
   std::deque<EdgeKey> front;
   RubStats stats;
   int current_shell = -1;
@@ -218,9 +232,9 @@ bool restricted_crossing(const State& st, const DT::Facet& f, double reach_facto
 bool is_candidate_facet(const State& st, const DT::Facet& f, Candidate& out);
 // rub_front.cpp: front status of an edge; adding and removing candidates (marked facets only)
 // in the edge lists, queueing the edges that become front edges.
-bool is_front(const EdgeTriangles& list);
+bool is_front(const Samples& s, EdgeKey e, const EdgeTriangles& list);
 bool is_front_edge(const State& st, EdgeKey e);
-void add_candidate(State& st, const TriKey& key, const Vec3& normal);
+void add_candidate(State& st, const TriKey& key, bool flipped);
 void remove_candidate(State& st, const TriKey& key);
 // rub_point_placement.cpp: Section 3.3, a new sample for front edge ab (false when none fits).
 bool locate_new_point(State& st, EdgeKey ab, Vec3& v, CellId& v_cell);
