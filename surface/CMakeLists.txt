@@ -9,6 +9,7 @@ add_library(skinmesh_surface
   src/rub_front.cpp
   src/rub_point_placement.cpp
   src/rub_cleanup.cpp
+  src/rub_scaffold.cpp
   src/surface_quality.cpp
 )
 # The mixed-complex walk relies on both cells of a facet computing bit-identical planes:

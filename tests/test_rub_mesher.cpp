@@ -65,6 +65,7 @@ using skinmesh::surface::compute_topology;
 using skinmesh::surface::rub_mesh;
 using skinmesh::surface::RubParameters;
 using skinmesh::surface::RubResult;
+using skinmesh::surface::SampleDelaunay;
 using skinmesh::surface::SkinModel;
 using skinmesh::surface::SkinParameters;
 using skinmesh::surface::SkinTopology;
@@ -1354,6 +1355,98 @@ TEST(RubMesherBehaviour, DeterministicBitIdentical) {
 }
 
 // =============================================================================================
+// Scaffold: the atom centres the mesher puts into its triangulation first.
+
+// They change no decision: with the scaffold dropped mid-run (a clearance no sample can keep,
+// so the very first sample trips it) the mesher starts over and gives exactly the mesh of a run
+// without scaffold.
+TEST(RubMesherScaffold, DroppedScaffoldGivesTheMeshWithout) {
+  const Atoms atoms = load_molecule("pept.pdb");
+  const SkinModel skin(atoms.centers, atoms.radii, default_skin());
+  const SkinTopology topo = compute_topology(skin);
+  RubParameters off;
+  off.scaffold = false;
+  const RubResult without = rub_mesh(skin, topo, off);
+  EXPECT_EQ(without.stats.scaffold_points, 0u);
+  EXPECT_TRUE(without.delaunay.scaffold_points.empty());
+  RubParameters strict;
+  strict.scaffold_clearance = 2.0;  // a sample on atom i's own patch is r_i = rho from its centre
+  const RubResult dropped = rub_mesh(skin, topo, strict);
+  EXPECT_TRUE(dropped.stats.scaffold_dropped);
+  expect_same_mesh(without, dropped, "scaffold dropped vs no scaffold");
+  const RubResult with = rub_mesh(skin, topo);
+  EXPECT_FALSE(with.stats.scaffold_dropped);
+  EXPECT_GT(with.stats.scaffold_points, atoms.centers.size() / 2);
+}
+
+// Both ways the mesh passes every check of the shared-molecule test (closed, manifold, oriented,
+// on the skin, empty gamma-balls, exactly the restricted Delaunay triangulation of its vertices).
+TEST(RubMesherScaffold, WithoutScaffoldTheMeshPassesEveryCheck) {
+  for (const char* file : {"gly.pqr", "membrane-helix.pqr"}) {
+    const Atoms atoms = load_molecule(file);
+    RubParameters rp;
+    rp.scaffold = false;
+    const Meshed m = mesh_atoms(atoms, default_skin(), rp);
+    CheckOptions opt;
+    opt.full_restricted_delaunay = true;
+    const Summary s = check_mesh(m.skin, m.topo, m.result.mesh, rp, std::string(file) + " without scaffold", opt);
+    expect_no_warnings(m, file);
+    print_row(std::string(file) + " (no scaffold)", atoms.centers.size(), m, s);
+  }
+}
+
+// The retained triangulation is Delaunay over samples and scaffold points (every circumsphere
+// empty of all of them), holds every mesh triangle as a face, and its scaffold points are atom
+// centres.
+TEST(RubMesherScaffold, RetainedTriangulationIsDelaunayAndHoldsTheMesh) {
+  const Atoms atoms = load_molecule("gly.pqr");
+  const Meshed m = mesh_atoms(atoms, default_skin());
+  const SurfaceMesh& mesh = m.result.mesh;
+  const SampleDelaunay& d = m.result.delaunay;
+  ASSERT_FALSE(m.result.stats.scaffold_dropped);
+  ASSERT_EQ(d.scaffold_points.size(), m.result.stats.scaffold_points);
+  ASSERT_GT(d.scaffold_points.size(), 0u);
+  for (const Vec3& q : d.scaffold_points) {
+    double nearest = HUGE_VAL;
+    for (const Vec3& c : atoms.centers) nearest = std::min(nearest, (c - q).norm());
+    EXPECT_EQ(nearest, 0.0) << "scaffold point " << q.transpose() << " is not an atom centre";
+  }
+  std::vector<K::Point_3> pts;
+  for (const Vec3& p : mesh.vertices) pts.emplace_back(p.x(), p.y(), p.z());
+  for (const Vec3& p : d.scaffold_points) pts.emplace_back(p.x(), p.y(), p.z());
+  std::set<std::array<int, 3>> faces;
+  std::size_t not_empty = 0, flat = 0, scaffold_tets = 0;
+  const auto side = K().side_of_bounded_sphere_3_object();
+  for (const auto& t : d.tetrahedra) {
+    for (int v : t) ASSERT_TRUE(v >= 0 && v < static_cast<int>(pts.size()));
+    const int n = static_cast<int>(mesh.vertices.size());
+    scaffold_tets += t[0] >= n || t[1] >= n || t[2] >= n || t[3] >= n;
+    if (CGAL::orientation(pts[t[0]], pts[t[1]], pts[t[2]], pts[t[3]]) == CGAL::COPLANAR) ++flat;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (static_cast<int>(i) == t[0] || static_cast<int>(i) == t[1] || static_cast<int>(i) == t[2] ||
+          static_cast<int>(i) == t[3])
+        continue;
+      if (side(pts[t[0]], pts[t[1]], pts[t[2]], pts[t[3]], pts[i]) == CGAL::ON_BOUNDED_SIDE) ++not_empty;
+    }
+    for (int k = 0; k < 4; ++k) {
+      std::array<int, 3> f{t[(k + 1) % 4], t[(k + 2) % 4], t[(k + 3) % 4]};
+      std::sort(f.begin(), f.end());
+      faces.insert(f);
+    }
+  }
+  EXPECT_EQ(flat, 0u);
+  EXPECT_EQ(not_empty, 0u) << "tetrahedra whose circumsphere holds a sample or scaffold point";
+  EXPECT_GT(scaffold_tets, 0u);
+  std::size_t missing = 0;
+  for (const Triangle& tri : mesh.triangles) {
+    std::array<int, 3> f{tri[0], tri[1], tri[2]};
+    std::sort(f.begin(), f.end());
+    missing += !faces.count(f);
+  }
+  EXPECT_EQ(missing, 0u) << "mesh triangles that are not faces of the retained triangulation";
+}
+
+// =============================================================================================
 // Parameter validation.
 
 TEST(RubMesherBehaviour, ParameterValidation) {
@@ -1393,6 +1486,21 @@ TEST(RubMesherBehaviour, ParameterValidation) {
   EXPECT_NO_THROW(skinmesh::surface::validate(params(0.278, 0.278 / 1.278)));
   EXPECT_NO_THROW(skinmesh::surface::validate(params(0.18, 0.18 / 1.18)));
   EXPECT_NO_THROW(skinmesh::surface::validate(RubParameters{}));
+  // The other knobs: placement factor in (1, 3], scaffold clearance in [0.6, 10].
+  for (const double f : {1.0, 0.5, 3.5, nan}) {
+    RubParameters p;
+    p.placement_factor = f;
+    EXPECT_THROW(skinmesh::surface::validate(p), std::invalid_argument) << "placement factor " << f;
+  }
+  for (const double c : {0.59, 0.0, 10.5, nan}) {
+    RubParameters p;
+    p.scaffold_clearance = c;
+    EXPECT_THROW(skinmesh::surface::validate(p), std::invalid_argument) << "scaffold clearance " << c;
+  }
+  RubParameters edge;
+  edge.placement_factor = 3.0;
+  edge.scaffold_clearance = 0.6;
+  EXPECT_NO_THROW(skinmesh::surface::validate(edge));
 }
 
 // =============================================================================================

@@ -7,38 +7,16 @@
 
 namespace skinmesh::surface::rub {
 
-std::uint64_t Samples::grid_key(std::int64_t i, std::int64_t j, std::int64_t k) const {
-  auto q = [](std::int64_t c) { return static_cast<std::uint64_t>(c + (1 << 20)) & 0x1fffff; };
-  return (q(i) << 42) | (q(j) << 21) | q(k);
-}
-
-void Samples::add_to_grid(int id) {
-  const Vec3 c = pos[id] / grid_h;
-  const std::uint64_t key = grid_key(static_cast<std::int64_t>(std::floor(c.x())), static_cast<std::int64_t>(std::floor(c.y())),
-                                     static_cast<std::int64_t>(std::floor(c.z())));
-  const auto [it, fresh] = grid_head.try_emplace(key, id);
-  grid_next.push_back(fresh ? -1 : it->second);
-  it.value() = id;
-}
-
 bool Samples::in_union_of_balls(const Vec3& x, double rho_x, double gamma) const {
   // rho is 1-Lipschitz, so a sample p with |x - p| < gamma rho(p) <= gamma (rho(x) + |x - p|)
   // lies within gamma rho(x) / (1 - gamma) of x: that radius bounds the search.
   // For s != 1/2 rho jumps across mixed-cell boundaries (not Lipschitz), so the search falls back
   // to the largest gamma-ball radius seen.
   const double reach = lipschitz_rho ? 1.01 * gamma * rho_x / (1.0 - gamma) : gamma * std::max(rho_x, max_rho);
-  const Vec3 lo = (x - Vec3::Constant(reach)) / grid_h, hi = (x + Vec3::Constant(reach)) / grid_h;
-  for (auto i = static_cast<std::int64_t>(std::floor(lo.x())); i <= static_cast<std::int64_t>(std::floor(hi.x())); ++i)
-    for (auto j = static_cast<std::int64_t>(std::floor(lo.y())); j <= static_cast<std::int64_t>(std::floor(hi.y())); ++j)
-      for (auto k = static_cast<std::int64_t>(std::floor(lo.z())); k <= static_cast<std::int64_t>(std::floor(hi.z())); ++k) {
-        const auto it = grid_head.find(grid_key(i, j, k));
-        if (it == grid_head.end()) continue;
-        for (int id = it->second; id >= 0; id = grid_next[id]) {
-          const double rr = gamma * std::max(rho[id], rho_x);
-          if ((pos[id] - x).squaredNorm() < rr * rr) return true;
-        }
-      }
-  return false;
+  return grid.any_near(x, reach, [&](int id) {
+    const double rr = gamma * std::max(rho[id], rho_x);
+    return (pos[id] - x).squaredNorm() < rr * rr;
+  });
 }
 
 int add_sample(State& st, const Vec3& x, CellId cell) {
@@ -48,11 +26,12 @@ int add_sample(State& st, const Vec3& x, CellId cell) {
   s.cell.push_back(cell);
   s.normal.push_back(st.skin.normal(x, cell));
   const double rho = st.skin.local_length_scale(x, cell);
+  check_scaffold_clearance(st, x, rho);
   s.rho.push_back(rho);
   s.max_rho = std::max(s.max_rho, rho);
   s.shell.push_back(st.current_shell);
   s.vertex.emplace_back();
-  s.add_to_grid(id);
+  s.grid.add(id, x);
   return id;
 }
 

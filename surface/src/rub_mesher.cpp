@@ -3,6 +3,7 @@
 // candidate triangles, until the front is empty. Finally the candidates of the epsilon-sampling
 // (restricted Delaunay triangles) are the mesh.
 #include <chrono>
+#include <memory>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -19,6 +20,9 @@ void validate(const RubParameters& p) {
     throw std::invalid_argument("gamma must satisfy 0 < gamma <= epsilon/(1+epsilon) = " +
                                 std::to_string(p.epsilon / (1.0 + p.epsilon)) + " (sampling theorem), got " +
                                 std::to_string(p.gamma));
+  if (!(p.scaffold_clearance >= 0.6 && p.scaffold_clearance <= 10.0))
+    throw std::invalid_argument("scaffold clearance must satisfy 0.6 <= clearance <= 10, got " +
+                                std::to_string(p.scaffold_clearance));
   if (!(p.placement_factor > 1.0 && p.placement_factor <= 3.0))
     throw std::invalid_argument("placement factor must satisfy 1 < factor <= 3, got " + std::to_string(p.placement_factor));
 }
@@ -139,32 +143,60 @@ void mesh_shell(State& st, std::size_t bound, std::size_t shells_done, std::size
 }  // namespace
 }  // namespace rub
 
-RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params) {
-  using namespace rub;
-  validate(params);
-  const auto t_start = Clock::now();
-  State st(skin, params);
-  if (!skin.num_balls()) throw std::invalid_argument("RUB mesher: the skin has no balls");
-  check_skin_is_smooth(skin);
+namespace rub {
+namespace {
+
+// Algorithm 1's loop over the shells: the samples, their triangulation and the candidates.
+void sample_skin(State& st, const SkinTopology& topology, bool with_scaffold, std::vector<std::string>& warnings) {
+  const SkinModel& skin = st.skin;
+  const RubParameters& params = st.params;
   const double s = skin.parameters().shrink;
   // Grid cells as wide as the largest gamma-ball search on sphere patches: at most 8 cells a query.
   double r_max = 0;
   for (std::size_t i = 0; i < skin.num_balls(); ++i) r_max = std::max(r_max, std::sqrt(s) * skin.ball_radius(i));
-  st.samples.grid_h = 1.01 * params.gamma * r_max / (1.0 - params.gamma);
+  st.samples.grid.h = 1.01 * params.gamma * r_max / (1.0 - params.gamma);
   st.samples.lipschitz_rho = s == 0.5;
   insert_far_points(st);
+  if (with_scaffold) insert_scaffold(st);
   const std::size_t bound = params.max_insertions ? params.max_insertions : insertion_bound(skin, params.gamma);
   const std::size_t n_shells = topology.shells.size();
-  std::vector<std::string> res_warnings;
   for (std::size_t i = 0; i < n_shells; ++i) {
     st.current_shell = static_cast<int>(i);
     if (seed_shell(st, topology.shells[i])) ++st.stats.seeds;
     else
-      res_warnings.push_back("shell " + std::to_string(i) + (topology.shells[i].cavity ? " (cavity)" : "") +
-                             ": no seed triangle (no seed point, or its seed lies in another shell's gamma-balls); "
-                             "the shell is missing from the mesh");
+      warnings.push_back("shell " + std::to_string(i) + (topology.shells[i].cavity ? " (cavity)" : "") +
+                         ": no seed triangle (no seed point, or its seed lies in another shell's gamma-balls); "
+                         "the shell is missing from the mesh");
     mesh_shell(st, bound, i, n_shells);
   }
+}
+
+}  // namespace
+}  // namespace rub
+
+RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params) {
+  using namespace rub;
+  validate(params);
+  const auto t_start = Clock::now();
+  if (!skin.num_balls()) throw std::invalid_argument("RUB mesher: the skin has no balls");
+  check_skin_is_smooth(skin);
+  auto state = std::make_unique<State>(skin, params);
+  std::vector<std::string> res_warnings;
+  bool scaffold_dropped = false;
+  try {
+    sample_skin(*state, topology, params.scaffold, res_warnings);
+  } catch (const ScaffoldConflict&) {
+    // A sample came too close to an atom centre: the scaffold could have changed a decision,
+    // so the whole sampling is redone without it (same mesh as with params.scaffold = false).
+    scaffold_dropped = true;
+    state = std::make_unique<State>(skin, params);
+    res_warnings.clear();
+    sample_skin(*state, topology, false, res_warnings);
+  }
+  State& st = *state;
+  st.stats.scaffold_points = st.scaffold.pos.size();
+  st.stats.scaffold_dropped = scaffold_dropped;
+  const std::size_t n_shells = topology.shells.size();
   st.stats.seconds_meshing = seconds_since(t_start);
   // Clean-up: the restricted Delaunay triangles of the final epsilon-sampling are the mesh.
   const auto t_clean = Clock::now();
@@ -183,9 +215,18 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
     m.triangles.push_back(t);
     m.triangle_shell.push_back(m.vertex_shell[t[0]]);
   }
+  // The retained triangulation: samples first, then the scaffold points (info -2 - k).
+  res.delaunay.scaffold_points = st.scaffold.pos;
+  const int n_samples = static_cast<int>(m.vertices.size());
   for (auto c = st.dt.finite_cells_begin(); c != st.dt.finite_cells_end(); ++c) {
-    std::array<int, 4> t{c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info()};
-    if (t[0] >= 0 && t[1] >= 0 && t[2] >= 0 && t[3] >= 0) res.delaunay.tetrahedra.push_back(t);
+    std::array<int, 4> t;
+    bool far = false;
+    for (int k = 0; k < 4; ++k) {
+      const int info = c->vertex(k)->info();
+      far |= info == -1;
+      t[k] = info >= 0 ? info : n_samples + (-2 - info);
+    }
+    if (!far) res.delaunay.tetrahedra.push_back(t);
   }
   // The theory promises a closed mesh per shell; say so when this sampling did not deliver one.
   std::vector<std::size_t> shell_triangles(n_shells, 0), shell_boundary(n_shells, 0);

@@ -165,6 +165,40 @@ struct Candidate {
   bool flipped = false;  // normal is -plane_normal of the sorted vertices
 };
 
+// Uniform grid of points: per occupied cell the last point added, chained through next.
+struct PointGrid {
+  double h = 1.0;  // cell width
+  tsl::robin_map<std::uint64_t, int, EdgeKeyHash> head;
+  std::vector<int> next;
+  static std::uint64_t key(std::int64_t i, std::int64_t j, std::int64_t k) {
+    auto q = [](std::int64_t c) { return static_cast<std::uint64_t>(c + (1 << 20)) & 0x1fffff; };
+    return (q(i) << 42) | (q(j) << 21) | q(k);
+  }
+  // Ids must be added in order 0, 1, 2, ...
+  void add(int id, const Vec3& p) {
+    const Vec3 c = p / h;
+    const auto [it, fresh] = head.try_emplace(key(static_cast<std::int64_t>(std::floor(c.x())), static_cast<std::int64_t>(std::floor(c.y())),
+                                                  static_cast<std::int64_t>(std::floor(c.z()))),
+                                              id);
+    next.push_back(fresh ? -1 : it->second);
+    it.value() = id;
+  }
+  // True when hit(id) is true for a point in a cell that meets the box of half-width reach at x.
+  template <typename Hit>
+  bool any_near(const Vec3& x, double reach, Hit&& hit) const {
+    const Vec3 lo = (x - Vec3::Constant(reach)) / h, hi = (x + Vec3::Constant(reach)) / h;
+    for (auto i = static_cast<std::int64_t>(std::floor(lo.x())); i <= static_cast<std::int64_t>(std::floor(hi.x())); ++i)
+      for (auto j = static_cast<std::int64_t>(std::floor(lo.y())); j <= static_cast<std::int64_t>(std::floor(hi.y())); ++j)
+        for (auto k = static_cast<std::int64_t>(std::floor(lo.z())); k <= static_cast<std::int64_t>(std::floor(hi.z())); ++k) {
+          const auto it = head.find(key(i, j, k));
+          if (it == head.end()) continue;
+          for (int id = it->second; id >= 0; id = next[id])
+            if (hit(id)) return true;
+        }
+    return false;
+  }
+};
+
 // Samples on the skin with their gamma-balls; a uniform grid answers "which samples are near".
 struct Samples {
   std::vector<Vec3> pos;
@@ -175,15 +209,16 @@ struct Samples {
   std::vector<DT::Vertex_handle> vertex;
   double max_rho = 0;
   bool lipschitz_rho = true;  // rho is 1-Lipschitz on the skin only for shrink s = 1/2
-
-  // Uniform grid of samples: per occupied cell the last sample added, chained through grid_next.
-  double grid_h = 1.0;
-  tsl::robin_map<std::uint64_t, int, EdgeKeyHash> grid_head;
-  std::vector<int> grid_next;
-  std::uint64_t grid_key(std::int64_t i, std::int64_t j, std::int64_t k) const;
-  void add_to_grid(int id);
+  PointGrid grid;
   // True when x lies in the open gamma-ball of some sample or a sample lies in x's gamma-ball.
   bool in_union_of_balls(const Vec3& x, double rho_x, double gamma) const;
+};
+
+// Scaffold points (rub_scaffold.cpp): atom centres in the triangulation, not samples.
+struct Scaffold {
+  std::vector<Vec3> pos;
+  PointGrid grid;
+  double max_reach = 0;  // clearance * the largest rho seen: the grid search radius
 };
 
 struct State {
@@ -191,6 +226,7 @@ struct State {
   RubParameters params;
   DT dt;
   Samples samples;
+  Scaffold scaffold;
   // The candidate triangles S_i: marked in the cells of the triangulation (facet_marked) and
   // listed at each of their edges (an open-addressing map: one cache line a lookup).
   tsl::robin_map<EdgeKey, EdgeTriangles, EdgeKeyHash> edge_triangles;
@@ -203,6 +239,7 @@ struct State {
   std::vector<DT::Cell_handle> scratch_cells, scratch_star;
 
   State(const SkinModel& s, const RubParameters& p) : skin(s), params(p) {}
+  // Far points (info -1) and scaffold points (info -2 - index) are not samples.
   bool is_far(DT::Vertex_handle v) const { return v->info() < 0; }
 };
 
@@ -240,6 +277,11 @@ void remove_candidate(State& st, const TriKey& key);
 bool locate_new_point(State& st, EdgeKey ab, Vec3& v, CellId& v_cell);
 // rub_cleanup.cpp: the restricted Delaunay triangles of the samples, sorted by key.
 std::vector<std::pair<TriKey, Candidate>> restricted_delaunay_triangles(State& st);
+// rub_scaffold.cpp: the atom centres inserted before any sample (they keep conflict regions
+// local); a sample that comes within params.scaffold_clearance rho of one throws ScaffoldConflict.
+struct ScaffoldConflict {};
+void insert_scaffold(State& st);
+void check_scaffold_clearance(State& st, const Vec3& x, double rho);
 // rub_delaunay.cpp: insertion with a hint near the front edge; returns the new vertex.
 DT::Vertex_handle insert_sample(State& st, const Vec3& x, CellId cell, DT::Cell_handle hint);
 int add_sample(State& st, const Vec3& x, CellId cell);

@@ -1,0 +1,94 @@
+// Scaffold (an addition to the paper's Section 3.4): the atom centres are put into the
+// triangulation before the first sample. Without them the unsampled body and the space beyond
+// the front are spanned by large tetrahedra whose circumspheres hold many later samples, so each
+// insertion carves a wide conflict region (55 cells on average on actin-dimer; 23 for the same
+// points inserted in bulk); with them it is about 32.
+//
+// They change nothing the mesher decides while every sample a keeps |a q| > 0.6 rho(a) from every
+// scaffold point q. Every Delaunay ball the mesher asks about passes through a sample a of its
+// triangle and has radius r <= sqrt((eps/(1-eps))^2 + eps^2) rho_abc < 0.285 rho(a) (the clean-up's
+// wide window; the candidates' window is narrower), so it lies in the ball of radius 2r < 0.57
+// rho(a) around a, which holds no scaffold point: each such ball is empty of the scaffold, the
+// Voronoi edges inside the windows are those of the samples alone, and so are the candidates, the
+// front and the restricted Delaunay triangulation. A sample that breaks the clearance throws
+// ScaffoldConflict and the mesher starts over without the scaffold.
+#include <algorithm>
+#include <cmath>
+
+#include <CGAL/spatial_sort.h>
+
+#include "rub_state.hpp"
+
+namespace skinmesh::surface::rub {
+
+namespace {
+
+// The atom centres likely to keep their clearance. Centre i lies at least D_i = max_j (r_j -
+// |c_i c_j|) inside the body (r_j the sphere-patch radii; the body holds every such ball), and
+// the skin near it has rho about the patch radii of the overlapping balls, so a centre with
+// D_i below 0.6 (plus a margin) times the largest of those radii is left out: typically a
+// hydrogen whose centre sits near the surface of its heavy atom's ball (probe 0). A guess
+// only; check_scaffold_clearance is what guarantees the result.
+std::vector<Point> scaffold_candidates(const SkinModel& skin, double clearance, double& r_max) {
+  const std::size_t n = skin.num_balls();
+  std::vector<Vec3> c(n);
+  std::vector<double> r(n);
+  r_max = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    c[i] = skin.ball_center(i);
+    r[i] = std::sqrt(skin.parameters().shrink) * skin.ball_radius(i);
+    r_max = std::max(r_max, r[i]);
+  }
+  PointGrid balls;
+  balls.h = std::max(2.0 * r_max, 1e-3);
+  for (std::size_t i = 0; i < n; ++i) balls.add(static_cast<int>(i), c[i]);
+  std::vector<Point> out;
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    double depth = r[i], r_near = r[i];
+    balls.any_near(c[i], r[i] + r_max, [&](int j) {
+      const double d = (c[j] - c[i]).norm();
+      if (d < r[i] + r[j]) {
+        depth = std::max(depth, r[j] - d);
+        r_near = std::max(r_near, r[j]);
+      }
+      return false;
+    });
+    if (depth > 1.1 * clearance * r_near) out.push_back(point(c[i]));
+  }
+  return out;
+}
+
+}  // namespace
+
+void insert_scaffold(State& st) {
+  double r_max = 0;
+  // The guarantee's clearance, not params.scaffold_clearance: a larger one is a stricter check only.
+  constexpr double guarantee = 0.6;
+  std::vector<Point> centres = scaffold_candidates(st.skin, guarantee, r_max);
+  // Spatially sorted (CGAL's Hilbert sort is deterministic) so each insertion starts next to the last.
+  CGAL::spatial_sort(centres.begin(), centres.end());
+  Scaffold& sc = st.scaffold;
+  sc.grid.h = std::max(guarantee * r_max, 1e-3);
+  DT::Cell_handle hint;
+  for (const Point& p : centres) {
+    const std::size_t before = st.dt.number_of_vertices();
+    const DT::Vertex_handle v = st.dt.insert(p, hint);
+    hint = v->cell();
+    if (st.dt.number_of_vertices() == before) continue;  // a centre given twice
+    const int k = static_cast<int>(sc.pos.size());
+    v->info() = -2 - k;
+    sc.pos.push_back(vec(p));
+    sc.grid.add(k, sc.pos.back());
+  }
+}
+
+void check_scaffold_clearance(State& st, const Vec3& x, double rho) {
+  Scaffold& sc = st.scaffold;
+  if (sc.pos.empty()) return;
+  const double reach = st.params.scaffold_clearance * rho;
+  if (sc.grid.any_near(x, reach, [&](int k) { return (sc.pos[k] - x).squaredNorm() <= reach * reach; }))
+    throw ScaffoldConflict{};
+}
+
+}  // namespace skinmesh::surface::rub
