@@ -47,6 +47,7 @@
 
 #include "cli_checks.hpp"
 #include "huge_pages.hpp"
+#include "mesher_options.hpp"
 #include "peak_memory.hpp"
 #include "progress.hpp"
 #include "skinmesh/io/molecule.hpp"
@@ -107,8 +108,7 @@ struct BenchOptions {
   bool quiet = false;
   // --mesh: the surface-meshing table.
   bool mesh = false;
-  double epsilon = skinmesh::surface::RubParameters{}.epsilon;
-  double gamma = skinmesh::surface::RubParameters{}.gamma;
+  skinmesh::surface::RubParameters rub;  // --epsilon, --gamma, --placement-factor, --no-scaffold
   unsigned mesh_timeout = 0;  // seconds for our mesher; 0 = no limit
   // --volume: the volume-backend table.
   bool volume = false;
@@ -852,9 +852,7 @@ MeshRow measure_mesh_molecule(const fs::path& path, const BenchOptions& options,
   if (!read_row_molecule(path, row, molecule)) return row;
   const Balls balls = balls_of(molecule);
   const skinmesh::surface::SkinParameters skin_params{options.probe, options.shrink};
-  skinmesh::surface::RubParameters rub_params;
-  rub_params.epsilon = options.epsilon;
-  rub_params.gamma = options.gamma;
+  const skinmesh::surface::RubParameters& rub_params = options.rub;
 
   progress.begin(row.name + ": RUB mesher + Delaunay floor");
   const ChildWork<RubChildResult> ours = [&](RubChildResult& r, const Checkpoint&) {
@@ -1109,8 +1107,7 @@ Json meshing_options_json(const BenchOptions& options) {
   return Json{{"directory", options.directory},
               {"probe", options.probe},
               {"shrink", options.shrink},
-              {"epsilon", options.epsilon},
-              {"gamma", options.gamma},
+              {"mesher", skinmesh::apps::mesher_options_json(options.rub)},
               {"repeat", options.repeat},
               {"skip_cgal", options.skip_cgal},
               {"cgal_max_atoms", options.cgal_max_atoms},
@@ -1142,10 +1139,7 @@ void write_mesh_json_report(const BenchOptions& options, const std::vector<MeshR
 int run_mesh_bench(const BenchOptions& options) {
   std::vector<fs::path> paths;
   for (const std::string& given : options.molecules) paths.push_back(resolve_molecule(given, options.directory));
-  skinmesh::surface::RubParameters rub_params;
-  rub_params.epsilon = options.epsilon;
-  rub_params.gamma = options.gamma;
-  skinmesh::surface::validate(rub_params);  // fail before any child runs
+  skinmesh::surface::validate(options.rub);  // fail before any child runs
   Progress progress(kProgram, options.quiet);
   std::printf("%s %s --mesh: probe %g A, shrink %g, epsilon %g, gamma %g, repeat %d (fastest kept); each "
               "construction in its own process, MB = its peak RSS\n"
@@ -1153,7 +1147,7 @@ int run_mesh_bench(const BenchOptions& options) {
               "CGAL Delaunay_triangulation_3 of our final samples (bulk insertion), ratio = mesh / floor;\n"
               "CGAL = Skin_surface_3 + mesh_skin_surface_3 + n subdivision steps (make_skin_surface_mesh_3), "
               "on the same balls; min = minimum angle (deg), <20%% = share of angles below 20 deg\n\n",
-              kProgram, SKINMESH_VERSION, options.probe, options.shrink, options.epsilon, options.gamma,
+              kProgram, SKINMESH_VERSION, options.probe, options.shrink, options.rub.epsilon, options.rub.gamma,
               options.repeat);
   print_mesh_header();
   std::vector<MeshRow> rows;
@@ -1313,12 +1307,6 @@ double total_seconds_ratio(const VolumeRow& row) {
   return backend_ratio(row, [](const VolumeChildResult& r) { return r.seconds_total; });
 }
 
-skinmesh::surface::RubParameters rub_parameters(const BenchOptions& options) {
-  skinmesh::surface::RubParameters params;
-  params.epsilon = options.epsilon;
-  params.gamma = options.gamma;
-  return params;
-}
 
 // Reads the molecule and meshes its surface in this process; false (with the row's error
 // set) when either fails.
@@ -1333,7 +1321,7 @@ bool mesh_row_surface(const fs::path& path, const BenchOptions& options, Progres
     const skinmesh::surface::SkinModel model(balls.centres, balls.atom_radii,
                                              skinmesh::surface::SkinParameters{options.probe, options.shrink});
     const skinmesh::surface::SkinTopology topology = skinmesh::surface::compute_topology(model);
-    skinmesh::surface::RubResult mesh = skinmesh::surface::rub_mesh(model, topology, rub_parameters(options));
+    skinmesh::surface::RubResult mesh = skinmesh::surface::rub_mesh(model, topology, options.rub);
     row.seconds_surface = clock.seconds();
     surface = std::move(mesh.mesh);
   } catch (const std::exception& e) {
@@ -1601,7 +1589,7 @@ void write_volume_json_report(const BenchOptions& options, const std::vector<Vol
 int run_volume_bench(const BenchOptions& options) {
   std::vector<fs::path> paths;
   for (const std::string& given : options.molecules) paths.push_back(resolve_molecule(given, options.directory));
-  skinmesh::surface::validate(rub_parameters(options));  // fail before any work
+  skinmesh::surface::validate(options.rub);  // fail before any work
   const skinmesh::volume::VolumeParameters defaults;
   Progress progress(kProgram, options.quiet);
   std::printf("%s %s --volume: probe %g A, shrink %g, epsilon %g, gamma %g, repeat %d (fastest kept); the surface "
@@ -1613,7 +1601,7 @@ int run_volume_bench(const BenchOptions& options) {
               "the backend's process (or of TetGen's own child), the parent's pages at fork included;\n"
               "min/max = smallest/largest dihedral angle (deg), RE = largest radius-edge ratio, <5 <10 <15 >165 = "
               "tets with a dihedral angle below/above that (deg); exact = molecular surface kept exactly\n\n",
-              kProgram, SKINMESH_VERSION, options.probe, options.shrink, options.epsilon, options.gamma,
+              kProgram, SKINMESH_VERSION, options.probe, options.shrink, options.rub.epsilon, options.rub.gamma,
               options.repeat, defaults.radius_edge, defaults.min_dihedral, defaults.grading,
               skinmesh::volume::to_string(defaults.cavities), skinmesh::volume::to_string(defaults.outer_shape));
   print_volume_header();
@@ -1686,9 +1674,7 @@ void add_bench_options(CLI::App& app, BenchOptions& options) {
                               "Volume-backend table instead: TetGen vs CGAL Mesh_3 around the RUB surface, at "
                               "the same (default) quality targets");
   mesh->excludes(volume);
-  app.add_option("--epsilon", options.epsilon, "--mesh, --volume: RUB sampling density epsilon")
-      ->capture_default_str();
-  app.add_option("--gamma", options.gamma, "--mesh, --volume: RUB gamma-ball factor")->capture_default_str();
+  skinmesh::apps::add_mesher_options(app, options.rub);  // --mesh, --volume
   app.add_option("--mesh-timeout", options.mesh_timeout,
                  "--mesh: stop our mesher after this many seconds (0 = no limit)")
       ->capture_default_str();

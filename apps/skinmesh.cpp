@@ -26,6 +26,7 @@
 
 #include "cli_checks.hpp"
 #include "huge_pages.hpp"
+#include "mesher_options.hpp"
 #include "molecule_input.hpp"
 #include "peak_memory.hpp"
 #include "progress.hpp"
@@ -340,8 +341,7 @@ struct SurfaceOptions {
   OutputOptions output;
   std::string mesh_path;
   std::string report_path;  // "" = no JSON report file
-  double epsilon = 0.18;
-  double gamma = 0.15;
+  skinmesh::surface::RubParameters rub;  // --epsilon, --gamma, --placement-factor, --no-scaffold
   bool skip_self_intersection = false;  // --no-self-intersection-check
 };
 
@@ -437,9 +437,7 @@ skinmesh::surface::SurfaceMesh mesh_skin(const SurfaceOptions& options,
                                          const skinmesh::surface::SkinModel& model,
                                          SurfaceReport& report, Progress& progress) {
   const std::string phase = "meshing the surface";
-  skinmesh::surface::RubParameters params;
-  params.epsilon = options.epsilon;
-  params.gamma = options.gamma;
+  skinmesh::surface::RubParameters params = options.rub;
   params.progress = meshing_progress(phase, options.output.quiet);
   progress.begin(phase);
   skinmesh::surface::RubResult result = skinmesh::surface::rub_mesh(model, report.topology, params);
@@ -556,6 +554,14 @@ Json checks_json(const SurfaceReport& r) {
               {"unused_vertices", r.quality.unused_vertices}};
 }
 
+Json surface_options_json(const SurfaceOptions& o) {
+  Json j = skinmesh::apps::mesher_options_json(o.rub);
+  j["output"] = o.mesh_path;
+  j["report"] = o.report_path;
+  j["self_intersection_check"] = !o.skip_self_intersection;
+  return j;
+}
+
 Json surface_json(const SurfaceReport& r) {
   const auto& o = r.options;
   const auto& t = r.topology;
@@ -565,12 +571,7 @@ Json surface_json(const SurfaceReport& r) {
       {"version", SKINMESH_VERSION},
       {"command", "surface"},
       {"input", input_json(o.input, r.format)},
-      {"options",
-       {{"epsilon", o.epsilon},
-        {"gamma", o.gamma},
-        {"output", o.mesh_path},
-        {"report", o.report_path},
-        {"self_intersection_check", !o.skip_self_intersection}}},
+      {"options", surface_options_json(o)},
       {"atoms", r.atoms_read},
       {"atoms_with_ball", r.atoms_with_ball},
       {"betti", Json::array({t.b0, t.b1, t.b2})},
@@ -589,6 +590,8 @@ Json surface_json(const SurfaceReport& r) {
       {"mesher",
        {{"insertions", r.mesher.insertions},
         {"rejected_points", r.mesher.rejected_points},
+        {"scaffold_points", r.mesher.scaffold_points},
+        {"scaffold_dropped", r.mesher.scaffold_dropped},
         {"front_edges_processed", r.mesher.front_edges_processed},
         {"seeds", r.mesher.seeds}}},
       {"seconds", r.seconds.total()},
@@ -623,10 +626,15 @@ void print_surface_input_lines(const SurfaceReport& r, std::ostream& out) {
   label(out, "skin") << "probe " << option_text(r.options.input.probe) << " A, shrink "
                      << option_text(r.options.input.shrink) << "; betti b0 " << t.b0 << "  b1 " << t.b1
                      << "  b2 " << t.b2 << '\n';
-  label(out, "mesher") << "epsilon " << option_text(r.options.epsilon) << ", gamma "
-                       << option_text(r.options.gamma) << "; "
+  label(out, "mesher") << "epsilon " << option_text(r.options.rub.epsilon) << ", gamma "
+                       << option_text(r.options.rub.gamma) << ", placement factor "
+                       << option_text(r.options.rub.placement_factor) << "; "
                        << r.mesher.insertions << " insertions, " << r.mesher.rejected_points
-                       << " rejected points\n";
+                       << " rejected points; scaffold "
+                       << (!r.options.rub.scaffold      ? std::string("off")
+                           : r.mesher.scaffold_dropped ? std::string("dropped (a sample came within 0.6 rho of an atom centre)")
+                                                       : std::to_string(r.mesher.scaffold_points) + " atom centres")
+                       << '\n';
 }
 
 void print_shell_quality_lines(const SurfaceReport& r, std::ostream& out) {
@@ -736,17 +744,8 @@ CLI::Validator surface_mesh_extension() {
       "FILE.{off,ply,stl,obj,vtp}");
 }
 
-// gamma's bound depends on epsilon, so it is checked once both are parsed, by the mesher's own
-// validate() (the single statement of the ranges).
 void check_surface_options(const SurfaceOptions& options) {
-  skinmesh::surface::RubParameters params;
-  params.epsilon = options.epsilon;
-  params.gamma = options.gamma;
-  try {
-    skinmesh::surface::validate(params);
-  } catch (const std::invalid_argument& e) {
-    throw CLI::ValidationError(std::string("invalid --epsilon/--gamma: ") + e.what());
-  }
+  skinmesh::apps::check_mesher_options(options.rub);
   if (options.mesh_path == options.report_path) {
     throw CLI::ValidationError("--report", "must differ from the mesh file --output");
   }
@@ -756,18 +755,7 @@ void add_surface_options(CLI::App& command, SurfaceOptions& options) {
   command.add_option("-o,--output", options.mesh_path, "Surface mesh file; its extension picks the format")
       ->required()
       ->check(surface_mesh_extension());
-  command
-      .add_option("--epsilon", options.epsilon,
-                  "Sampling density: every skin point lies within epsilon times the local length "
-                  "scale of a vertex; 0 < epsilon < 0.279 (smaller = finer mesh)")
-      ->check(skinmesh::apps::number_check([](double v) { return v > 0.0 && v < 0.279; }, "(0,0.279)",
-                                           "must be strictly between 0 and 0.279"))
-      ->capture_default_str();
-  command
-      .add_option("--gamma", options.gamma,
-                  "Radius factor of the mesher's empty balls; 0 < gamma <= epsilon / (1 + epsilon)")
-      ->check(skinmesh::apps::positive())
-      ->capture_default_str();
+  skinmesh::apps::add_mesher_options(command, options.rub);
   command.add_option("--report", options.report_path, "Also write the report as JSON to this file");
   command.add_flag("--no-self-intersection-check", options.skip_self_intersection,
                    "Skip the exact self-intersection test of the mesh (it takes a while on large meshes)");

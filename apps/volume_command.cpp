@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_checks.hpp"
+#include "mesher_options.hpp"
 #include "molecule_input.hpp"
 #include "peak_memory.hpp"
 #include "progress.hpp"
@@ -51,8 +52,7 @@ struct CommonOptions {
   MoleculeInput input;
   // Names as typed; turned into VolumeParameters' enums by check_common.
   std::string backend = "tetgen", cavities = "separate", outer = "sphere";
-  double epsilon = surface::RubParameters{}.epsilon;
-  double gamma = surface::RubParameters{}.gamma;
+  surface::RubParameters rub;  // the surface mesher's options
   VolumeParameters volume;
   std::string report_path;
   bool json = false;
@@ -94,22 +94,28 @@ SurfaceStage make_surface(const CommonOptions& options, Progress& progress) {
   stage.seconds_topology = progress.end();
 
   progress.begin("meshing the surface");
-  surface::RubParameters rub;
-  rub.epsilon = options.epsilon;
-  rub.gamma = options.gamma;
-  stage.rub = surface::rub_mesh(model, topology, rub);
+  stage.rub = surface::rub_mesh(model, topology, options.rub);
   stage.seconds_surface = progress.end();
+  // A shell the mesher could not seed or close would be meshed around silently otherwise.
+  if (!options.quiet)
+    for (const std::string& w : stage.rub.warnings) std::cerr << kProgram << ": warning: surface: " << w << '\n';
   stage.shells = stage.rub.mesh.shells.size();
   for (const auto& shell : stage.rub.mesh.shells) stage.cavities += shell.cavity;
   return stage;
+}
+
+// The reader's warnings and the surface mesher's, for the report.
+std::vector<std::string> stage_warnings(const SurfaceStage& s) {
+  std::vector<std::string> all(s.molecule.warnings.begin(), s.molecule.warnings.end());
+  for (const std::string& w : s.rub.warnings) all.push_back("surface: " + w);
+  return all;
 }
 
 Json input_json(const CommonOptions& o, const SurfaceStage& s) {
   return Json{{"path", o.input.path},        {"format", s.molecule.format},
               {"atoms", s.molecule.size()},  {"keep_water", o.input.keep_water},
               {"model", o.input.model},      {"probe", o.input.probe},
-              {"shrink", o.input.shrink},    {"epsilon", o.epsilon},
-              {"gamma", o.gamma}};
+              {"shrink", o.input.shrink},    {"mesher", mesher_options_json(o.rub)}};
 }
 
 Json surface_json(const SurfaceStage& s) {
@@ -171,7 +177,7 @@ int run_volume(const VolumeOptions& options) {
   json["volume"] = volume::result_json(result);
   json["seconds_write"] = seconds_write;
   json["peak_memory_mb"] = peak_memory_mb();
-  json["warnings"] = stage.molecule.warnings;
+  json["warnings"] = stage_warnings(stage);
   write_report(o.report_path, json);
   if (o.json) {
     std::cout << json.dump(2) << '\n';
@@ -281,7 +287,7 @@ int run_compare(const CompareOptions& options) {
   json["surface"] = surface_json(stage);
   json["backends"] = backends;
   json["peak_memory_mb"] = peak_memory_mb();
-  json["warnings"] = stage.molecule.warnings;
+  json["warnings"] = stage_warnings(stage);
   write_report(o.report_path, json);
   if (o.json) {
     std::cout << json.dump(2) << '\n';
@@ -301,10 +307,7 @@ int run_compare(const CompareOptions& options) {
 void add_common_options(CLI::App& command, CommonOptions& o) {
   add_molecule_options(command, o.input);
   VolumeParameters& v = o.volume;
-  command.add_option("--epsilon", o.epsilon, "Surface sampling density (see `skinmesh surface`)")
-      ->capture_default_str();
-  command.add_option("--gamma", o.gamma, "Surface mesher's empty-ball radius factor (see `skinmesh surface`)")
-      ->capture_default_str();
+  add_mesher_options(command, o.rub);
   command
       .add_option("--cavities", o.cavities,
                   "Buried cavities: their own region 3 (separate), solvent (region 2), or filled "
@@ -367,11 +370,8 @@ void check_common(CommonOptions& o) {
                       : o.cavities == "molecule" ? CavityMode::molecule
                                                  : CavityMode::separate;
   o.volume.outer_shape = o.outer == "box" ? OuterShape::box : OuterShape::sphere;
-  surface::RubParameters rub;
-  rub.epsilon = o.epsilon;
-  rub.gamma = o.gamma;
+  check_mesher_options(o.rub);
   try {
-    surface::validate(rub);
     volume::validate(o.volume);
   } catch (const std::invalid_argument& e) {
     throw CLI::ValidationError(e.what());

@@ -1,0 +1,24 @@
+// The RUB mesher's knobs on the command line, declared once for `skinmesh surface`, `volume`,
+// `compare` and skinmesh_bench: --epsilon, --gamma, --placement-factor, --scaffold-clearance and
+// --no-scaffold, each
+// bound to its field of surface::RubParameters (whose comments are the documentation).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include "skinmesh/surface/rub_mesher.hpp"
+
+namespace skinmesh::apps {
+
+void add_mesher_options(CLI::App& command, surface::RubParameters& params);
+
+// Ranges that depend on two options (gamma's bound depends on epsilon), checked by the mesher's
+// own validate() and reported as a CLI11 validation error.
+void check_mesher_options(const surface::RubParameters& params);
+
+// {"epsilon", "gamma", "placement_factor", "scaffold", "scaffold_clearance"} for the JSON reports.
+nlohmann::ordered_json mesher_options_json(const surface::RubParameters& params);
+
+}  // namespace skinmesh::apps
