@@ -633,7 +633,7 @@ void print_surface_input_lines(const SurfaceReport& r, std::ostream& out) {
                        << " rejected points; scaffold "
                        << (!r.options.rub.scaffold      ? std::string("off")
                            : r.mesher.scaffold_dropped ? std::string("dropped (a sample came within 0.6 rho of an atom centre)")
-                                                       : std::to_string(r.mesher.scaffold_points) + " atom centres")
+                                                       : std::to_string(r.mesher.scaffold_points) + " points (atom centres, solvent lattice)")
                        << '\n';
 }
 

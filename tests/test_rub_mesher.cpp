@@ -1377,6 +1377,7 @@ TEST(RubMesherScaffold, DroppedScaffoldGivesTheMeshWithout) {
   const RubResult with = rub_mesh(skin, topo);
   EXPECT_FALSE(with.stats.scaffold_dropped);
   EXPECT_GT(with.stats.scaffold_points, atoms.centers.size() / 2);
+  EXPECT_TRUE(with.warnings.empty());
 }
 
 // Both ways the mesh passes every check of the shared-molecule test (closed, manifold, oriented,
@@ -1397,7 +1398,7 @@ TEST(RubMesherScaffold, WithoutScaffoldTheMeshPassesEveryCheck) {
 
 // The retained triangulation is Delaunay over samples and scaffold points (every circumsphere
 // empty of all of them), holds every mesh triangle as a face, and its scaffold points are atom
-// centres.
+// centres or solvent points.
 TEST(RubMesherScaffold, RetainedTriangulationIsDelaunayAndHoldsTheMesh) {
   const Atoms atoms = load_molecule("gly.pqr");
   const Meshed m = mesh_atoms(atoms, default_skin());
@@ -1406,11 +1407,20 @@ TEST(RubMesherScaffold, RetainedTriangulationIsDelaunayAndHoldsTheMesh) {
   ASSERT_FALSE(m.result.stats.scaffold_dropped);
   ASSERT_EQ(d.scaffold_points.size(), m.result.stats.scaffold_points);
   ASSERT_GT(d.scaffold_points.size(), 0u);
+  // Each scaffold point is an atom centre or lies in the solvent, clear of every skin ball.
+  std::size_t centres = 0, solvent = 0;
   for (const Vec3& q : d.scaffold_points) {
-    double nearest = HUGE_VAL;
-    for (const Vec3& c : atoms.centers) nearest = std::min(nearest, (c - q).norm());
-    EXPECT_EQ(nearest, 0.0) << "scaffold point " << q.transpose() << " is not an atom centre";
+    double nearest = HUGE_VAL, gap = HUGE_VAL;
+    for (std::size_t b = 0; b < m.skin.num_balls(); ++b) {
+      nearest = std::min(nearest, (m.skin.ball_center(b) - q).norm());
+      gap = std::min(gap, (m.skin.ball_center(b) - q).norm() - m.skin.ball_radius(b));
+    }
+    if (nearest == 0.0) ++centres;
+    else if (gap > 0.5) ++solvent;
+    else ADD_FAILURE() << "scaffold point " << q.transpose() << " is neither an atom centre nor in the solvent";
   }
+  EXPECT_GT(centres, 0u);
+  EXPECT_GT(solvent, 0u);
   std::vector<K::Point_3> pts;
   for (const Vec3& p : mesh.vertices) pts.emplace_back(p.x(), p.y(), p.z());
   for (const Vec3& p : d.scaffold_points) pts.emplace_back(p.x(), p.y(), p.z());

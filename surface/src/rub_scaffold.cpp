@@ -1,8 +1,8 @@
-// Scaffold (an addition to the paper's Section 3.4): the atom centres are put into the
-// triangulation before the first sample. Without them the unsampled body and the space beyond
-// the front are spanned by large tetrahedra whose circumspheres hold many later samples, so each
-// insertion carves a wide conflict region (55 cells on average on actin-dimer; 23 for the same
-// points inserted in bulk); with them it is about 32.
+// Scaffold (an addition to the paper's Section 3.4): the atom centres and a coarse lattice in
+// the solvent are put into the triangulation before the first sample. Without them the body,
+// the solvent and the space beyond the front are spanned by large tetrahedra whose circumspheres
+// hold many later samples, so each insertion carves a wide conflict region (55 cells on average
+// on actin-dimer; 23 for the same points inserted in bulk); with them it is about 25.
 //
 // They change nothing the mesher decides while every sample a keeps |a q| > 0.6 rho(a) from every
 // scaffold point q. Every Delaunay ball the mesher asks about passes through a sample a of its
@@ -23,12 +23,12 @@ namespace skinmesh::surface::rub {
 
 namespace {
 
-// The atom centres likely to keep their clearance. Centre i lies at least D_i = max_j (r_j -
-// |c_i c_j|) inside the body (r_j the sphere-patch radii; the body holds every such ball), and
-// the skin near it has rho about the patch radii of the overlapping balls, so a centre with
-// D_i below 0.6 (plus a margin) times the largest of those radii is left out: typically a
-// hydrogen whose centre sits near the surface of its heavy atom's ball (probe 0). A guess
-// only; check_scaffold_clearance is what guarantees the result.
+// The scaffold points likely to keep their clearance: atom centres, then solvent lattice points.
+// Centre i lies at least D_i = max_j (r_j - |c_i c_j|) inside the body (r_j the sphere-patch
+// radii; the body holds every such ball), and the skin near it has rho about the patch radii of
+// the overlapping balls, so a centre with D_i below 0.6 (plus a margin) times the largest of
+// those radii is left out: typically a hydrogen whose centre sits near the surface of its heavy
+// atom's ball (probe 0). A guess only; check_scaffold_clearance is what guarantees the result.
 std::vector<Point> scaffold_candidates(const SkinModel& skin, double clearance, double& r_max) {
   const std::size_t n = skin.num_balls();
   std::vector<Vec3> c(n);
@@ -56,6 +56,25 @@ std::vector<Point> scaffold_candidates(const SkinModel& skin, double clearance, 
     });
     if (depth > 1.1 * clearance * r_near) out.push_back(point(c[i]));
   }
+  // Solvent side: lattice points (spacing r_max) between 0.7 and 1.7 r_max outside every skin
+  // ball. The body lies in the union of the unshrunk balls (a convex combination's power
+  // distance is the combination of the balls'), so these keep 0.7 r_max from the skin. On
+  // actin-dimer they take the mean conflict region from 32 to 25 cells.
+  const double step = r_max, near = 0.7 * r_max, far = near + r_max;
+  const auto box = skin.bounding_box();
+  const Vec3 lo = box[0] - Vec3::Constant(far), hi = box[1] + Vec3::Constant(far);
+  const auto count = [&](int axis) { return static_cast<int>(std::floor((hi[axis] - lo[axis]) / step)) + 1; };
+  for (int i = 0, ni = count(0); i < ni; ++i)
+    for (int j = 0, nj = count(1); j < nj; ++j)
+      for (int k = 0, nk = count(2); k < nk; ++k) {
+        const Vec3 q = lo + step * Vec3(i, j, k);
+        double gap = HUGE_VAL;  // distance outside the nearest skin ball
+        balls.any_near(q, far + std::sqrt(2.0) * r_max, [&](int b) {
+          gap = std::min(gap, (c[b] - q).norm() - skin.ball_radius(b));
+          return gap < near;  // inside the band's inner edge: rejected, stop looking
+        });
+        if (gap >= near && gap <= far) out.push_back(point(q));
+      }
   return out;
 }
 

@@ -21,10 +21,11 @@ struct RubParameters {
   // Point placement (Section 3.3): v' = t + placement_factor |tm'| along w'y'. The paper's
   // choice (1 + sqrt 3)/2; values nearer 1 sample more densely (must stay > 1).
   double placement_factor = 1.3660254037844386;
-  // Put the atom centres into the Delaunay triangulation before the first sample: they keep each
-  // insertion's conflict region small (about a third faster on proteins) and change no decision
-  // of the mesher while every sample keeps 0.6 rho from them; if one does not, the mesher starts
-  // over without them (RubStats::scaffold_dropped).
+  // Put a scaffold into the Delaunay triangulation before the first sample: the atom centres and
+  // a coarse lattice in the solvent (0.7 to 1.7 patch radii outside the skin balls). It keeps each
+  // insertion's conflict region small (1.5-2x faster on proteins) and changes no decision of the
+  // mesher while every sample keeps 0.6 rho from it; if one does not, the mesher starts over
+  // without it (RubStats::scaffold_dropped).
   bool scaffold = true;
   // Least distance, in units of rho(a), a sample a keeps from every scaffold point; 0.6 is what
   // the guarantee needs (a larger value only makes the fallback more likely). 0.6 <= c <= 10.
@@ -51,8 +52,8 @@ struct SurfaceMesh {
 };
 
 // The Delaunay triangulation the mesher kept, for the volume stage: of the samples and of the
-// scaffold points (the atom centres, inside the molecule; none when RubParameters::scaffold is
-// off or was dropped). Vertex i < number of samples is SurfaceMesh::vertices[i], vertex
+// scaffold points (atom centres inside the molecule, lattice points in the solvent; none when
+// RubParameters::scaffold is off or was dropped). Vertex i < number of samples is SurfaceMesh::vertices[i], vertex
 // n + k is scaffold_points[k]. Every mesh triangle is a face of it. Tetrahedra that reach the
 // auxiliary far points the mesher adds to bound the triangulation are left out, so it lacks a
 // layer at the convex hull.
@@ -66,7 +67,7 @@ struct RubStats {
   std::size_t rejected_points = 0;   // placements inside the restricted union of balls
   std::size_t front_edges_processed = 0;
   std::size_t seeds = 0;
-  std::size_t scaffold_points = 0;   // atom centres in the triangulation
+  std::size_t scaffold_points = 0;   // atom centres and solvent points in the triangulation
   bool scaffold_dropped = false;     // a sample came within 0.6 rho of one: meshed again without
   double seconds_topology = 0, seconds_meshing = 0, seconds_cleanup = 0;
   double seconds_delaunay = 0;       // part of meshing spent in Delaunay insertion
