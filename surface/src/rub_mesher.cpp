@@ -208,10 +208,9 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   m.local_length_scale = st.samples.rho;
   m.vertex_shell = st.samples.shell;
   m.shells = topology.shells;
-  for (const auto& [key, cand] : restricted) {
+  for (const auto& [key, flipped] : restricted) {
     std::array<int, 3> t{key[0], key[1], key[2]};
-    const Vec3 nrm = (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]);
-    if (nrm.dot(cand.normal) < 0) std::swap(t[1], t[2]);
+    if (flipped) std::swap(t[1], t[2]);
     m.triangles.push_back(t);
     m.triangle_shell.push_back(m.vertex_shell[t[0]]);
   }
@@ -231,13 +230,17 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   // The theory promises a closed mesh per shell; say so when this sampling did not deliver one.
   std::vector<std::size_t> shell_triangles(n_shells, 0), shell_boundary(n_shells, 0);
   {
-    std::unordered_map<EdgeKey, int, EdgeKeyHash> edge_use;
+    std::vector<EdgeKey> edges;  // sorted, each edge's uses are a run
+    edges.reserve(3 * m.triangles.size());
     for (std::size_t t = 0; t < m.triangles.size(); ++t) {
       ++shell_triangles[m.triangle_shell[t]];
-      for (int k = 0; k < 3; ++k) ++edge_use[edge_key(m.triangles[t][k], m.triangles[t][(k + 1) % 3])];
+      for (int k = 0; k < 3; ++k) edges.push_back(edge_key(m.triangles[t][k], m.triangles[t][(k + 1) % 3]));
     }
-    for (const auto& [e, n] : edge_use)
-      if (n != 2) ++shell_boundary[m.vertex_shell[edge_a(e)]];
+    std::sort(edges.begin(), edges.end());
+    for (std::size_t i = 0, j = 0; i < edges.size(); i = j) {
+      while (j < edges.size() && edges[j] == edges[i]) ++j;
+      if (j - i != 2) ++shell_boundary[m.vertex_shell[edge_a(edges[i])]];
+    }
   }
   for (std::size_t i = 0; i < n_shells; ++i) {
     if (shell_triangles[i] == 0)

@@ -275,8 +275,9 @@ void add_candidate(State& st, const TriKey& key, bool flipped);
 void remove_candidate(State& st, const TriKey& key);
 // rub_point_placement.cpp: Section 3.3, a new sample for front edge ab (false when none fits).
 bool locate_new_point(State& st, EdgeKey ab, Vec3& v, CellId& v_cell);
-// rub_cleanup.cpp: the restricted Delaunay triangles of the samples, sorted by key.
-std::vector<std::pair<TriKey, Candidate>> restricted_delaunay_triangles(State& st);
+// rub_cleanup.cpp: the restricted Delaunay triangles of the samples, sorted by key, each with
+// whether its outward normal is minus the plane normal of its sorted vertices.
+std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& st);
 // rub_scaffold.cpp: the atom centres inserted before any sample (they keep conflict regions
 // local); a sample that comes within params.scaffold_clearance rho of one throws ScaffoldConflict.
 struct ScaffoldConflict {};
