@@ -56,7 +56,8 @@ bool restricted_crossing(const State& st, const DT::Facet& f, double reach_facto
   if (!(lo < hi)) return false;
   const Vec3 pa = o + lo * nrm, pb = o + hi * nrm;
   thread_local std::vector<CellId> cells;  // reused: this runs for every small facet
-  const auto roots = st.skin.segment_intersections(pa, pb, s.cell[id[0]], &cells);
+  thread_local std::vector<double> roots;
+  st.skin.segment_intersections(pa, pb, s.cell[id[0]], roots, &cells);
   if (roots.empty()) return false;
   // The crossing nearest o.
   double best = HUGE_VAL, tz = 0;

@@ -37,12 +37,19 @@ int quadratic_roots(double q2, double q1, double q0, double lo, double hi, doubl
 
 std::vector<double> SkinModel::segment_intersections(const Vec3& a, const Vec3& b, CellId hint,
                                                      std::vector<CellId>* cells) const {
-  const Impl& m = *impl_;
   std::vector<double> roots;
+  segment_intersections(a, b, hint, roots, cells);
+  return roots;
+}
+
+void SkinModel::segment_intersections(const Vec3& a, const Vec3& b, CellId hint, std::vector<double>& roots,
+                                      std::vector<CellId>* cells) const {
+  const Impl& m = *impl_;
+  roots.clear();
   if (cells) cells->clear();
   const Vec3 d = b - a;
   const double len = d.norm();
-  if (len == 0.0) return roots;
+  if (len == 0.0) return;
   CellId cur = locate(a, hint);
   double t = 0.0;
   const double t_tol = 1e-13;  // relative parameter slack at cell boundaries
@@ -83,7 +90,6 @@ std::vector<double> SkinModel::segment_intersections(const Vec3& a, const Vec3& 
     cur = next;
     t = t_exit;
   }
-  return roots;
 }
 
 std::optional<double> SkinModel::ray_intersection(const Vec3& a, const Vec3& d, double t_max, CellId hint) const {

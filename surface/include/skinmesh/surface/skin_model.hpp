@@ -79,6 +79,9 @@ class SkinModel {
   // cells, when given, gets the mixed cell of each crossing.
   std::vector<double> segment_intersections(const Vec3& a, const Vec3& b, CellId hint = -1,
                                             std::vector<CellId>* cells = nullptr) const;
+  // The same into caller-owned buffers (cleared first): no allocation in a hot loop.
+  void segment_intersections(const Vec3& a, const Vec3& b, CellId hint, std::vector<double>& roots,
+                             std::vector<CellId>* cells) const;
   // First crossing of the ray a + t d (t >= 0, t <= t_max), or nullopt.
   std::optional<double> ray_intersection(const Vec3& a, const Vec3& d, double t_max,
                                          CellId hint = -1) const;
