@@ -108,7 +108,7 @@ struct BenchOptions {
   bool quiet = false;
   // --mesh: the surface-meshing table.
   bool mesh = false;
-  skinmesh::surface::RubParameters rub;  // --epsilon, --gamma, --placement-factor, --no-scaffold
+  skinmesh::surface::RubParameters rub;  // the mesher options (mesher_options.hpp)
   unsigned mesh_timeout = 0;  // seconds for our mesher; 0 = no limit
   // --volume: the volume-backend table.
   bool volume = false;
@@ -1141,14 +1141,15 @@ int run_mesh_bench(const BenchOptions& options) {
   for (const std::string& given : options.molecules) paths.push_back(resolve_molecule(given, options.directory));
   skinmesh::surface::validate(options.rub);  // fail before any child runs
   Progress progress(kProgram, options.quiet);
-  std::printf("%s %s --mesh: probe %g A, shrink %g, epsilon %g, gamma %g, repeat %d (fastest kept); each "
+  std::printf("%s %s --mesh: probe %g A, shrink %g, epsilon %g, gamma %g, placement factor %g, scaffold %s, "
+              "repeat %d (fastest kept); each "
               "construction in its own process, MB = its peak RSS\n"
               "RUB mesh = rub_mesh() alone, total = SkinModel + topology + rub_mesh(); Delaunay floor = "
               "CGAL Delaunay_triangulation_3 of our final samples (bulk insertion), ratio = mesh / floor;\n"
               "CGAL = Skin_surface_3 + mesh_skin_surface_3 + n subdivision steps (make_skin_surface_mesh_3), "
               "on the same balls; min = minimum angle (deg), <20%% = share of angles below 20 deg\n\n",
               kProgram, SKINMESH_VERSION, options.probe, options.shrink, options.rub.epsilon, options.rub.gamma,
-              options.repeat);
+              options.rub.placement_factor, options.rub.scaffold ? "on" : "off", options.repeat);
   print_mesh_header();
   std::vector<MeshRow> rows;
   for (const fs::path& path : paths) {
@@ -1592,7 +1593,8 @@ int run_volume_bench(const BenchOptions& options) {
   skinmesh::surface::validate(options.rub);  // fail before any work
   const skinmesh::volume::VolumeParameters defaults;
   Progress progress(kProgram, options.quiet);
-  std::printf("%s %s --volume: probe %g A, shrink %g, epsilon %g, gamma %g, repeat %d (fastest kept); the surface "
+  std::printf("%s %s --volume: probe %g A, shrink %g, epsilon %g, gamma %g, placement factor %g, scaffold %s, "
+              "repeat %d (fastest kept); the surface "
               "is meshed once in this process (surf = SkinModel + topology + rub_mesh), then each backend in its own "
               "process, one after the other\n"
               "same targets for both backends (VolumeParameters defaults): radius-edge %g, min dihedral %g deg, "
@@ -1602,7 +1604,7 @@ int run_volume_bench(const BenchOptions& options) {
               "min/max = smallest/largest dihedral angle (deg), RE = largest radius-edge ratio, <5 <10 <15 >165 = "
               "tets with a dihedral angle below/above that (deg); exact = molecular surface kept exactly\n\n",
               kProgram, SKINMESH_VERSION, options.probe, options.shrink, options.rub.epsilon, options.rub.gamma,
-              options.repeat, defaults.radius_edge, defaults.min_dihedral, defaults.grading,
+              options.rub.placement_factor, options.rub.scaffold ? "on" : "off", options.repeat, defaults.radius_edge, defaults.min_dihedral, defaults.grading,
               skinmesh::volume::to_string(defaults.cavities), skinmesh::volume::to_string(defaults.outer_shape));
   print_volume_header();
   std::vector<VolumeRow> rows;

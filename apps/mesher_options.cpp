@@ -28,15 +28,15 @@ void add_mesher_options(CLI::App& command, surface::RubParameters& params) {
       ->capture_default_str();
   command
       .add_option("--scaffold-clearance", params.scaffold_clearance,
-                  "Least distance, in local length scales, a sample keeps from the atom centres the mesher "
-                  "puts into its triangulation; nearer, and it meshes again without them (0.6 = what the "
-                  "guarantee needs; 0.6 <= c <= 10)")
+                  "Least distance, in local length scales, a sample keeps from the scaffold points (atom "
+                  "centres, solvent lattice) the mesher puts into its triangulation; nearer, and it meshes "
+                  "again without them (0.6 = what the guarantee needs; 0.6 <= c <= 10)")
       ->check(number_check([](double v) { return v >= 0.6 && v <= 10.0; }, "[0.6,10]", "must satisfy 0.6 <= c <= 10"))
       ->capture_default_str();
   command.add_flag(
       "--no-scaffold", [&params](std::int64_t) { params.scaffold = false; },
-      "Do not put the atom centres into the mesher's Delaunay triangulation (they only speed it up: the "
-      "mesh is the same kind, its triangulation then holds the samples alone)");
+      "Do not put the scaffold (atom centres, solvent lattice) into the mesher's Delaunay triangulation "
+      "(it only speeds it up: the mesh is the same kind, its triangulation then holds the samples alone)");
 }
 
 void check_mesher_options(const surface::RubParameters& params) {

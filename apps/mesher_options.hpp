@@ -1,7 +1,7 @@
 // The RUB mesher's knobs on the command line, declared once for `skinmesh surface`, `volume`,
 // `compare` and skinmesh_bench: --epsilon, --gamma, --placement-factor, --scaffold-clearance and
-// --no-scaffold, each
-// bound to its field of surface::RubParameters (whose comments are the documentation).
+// --no-scaffold, each bound to its field of surface::RubParameters (whose comments are the
+// documentation).
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -341,7 +341,7 @@ struct SurfaceOptions {
   OutputOptions output;
   std::string mesh_path;
   std::string report_path;  // "" = no JSON report file
-  skinmesh::surface::RubParameters rub;  // --epsilon, --gamma, --placement-factor, --no-scaffold
+  skinmesh::surface::RubParameters rub;  // the mesher options (mesher_options.hpp)
   bool skip_self_intersection = false;  // --no-self-intersection-check
 };
 
@@ -632,7 +632,7 @@ void print_surface_input_lines(const SurfaceReport& r, std::ostream& out) {
                        << r.mesher.insertions << " insertions, " << r.mesher.rejected_points
                        << " rejected points; scaffold "
                        << (!r.options.rub.scaffold      ? std::string("off")
-                           : r.mesher.scaffold_dropped ? std::string("dropped (a sample came within 0.6 rho of an atom centre)")
+                           : r.mesher.scaffold_dropped ? std::string("dropped (a sample came nearer a scaffold point than the clearance)")
                                                        : std::to_string(r.mesher.scaffold_points) + " points (atom centres, solvent lattice)")
                        << '\n';
 }

@@ -17,10 +17,8 @@ namespace {
 int recorded_orientation(const State& st, const TriKey& key) {
   const auto it = st.edge_triangles.find(edge_key(key[0], key[1]));
   if (it == st.edge_triangles.end()) return -1;
-  const EdgeTriangles& list = it->second;
-  for (int i = 0; i < list.n; ++i)
-    if (list.third[i] == key[2]) return list.is_flipped(i) ? 1 : 0;
-  return -1;
+  const int i = it->second.find(key[2]);
+  return i < 0 ? -1 : it->second.is_flipped(i) ? 1 : 0;
 }
 
 }  // namespace

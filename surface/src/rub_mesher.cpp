@@ -3,8 +3,8 @@
 // candidate triangles, until the front is empty. Finally the candidates of the epsilon-sampling
 // (restricted Delaunay triangles) are the mesh.
 #include <chrono>
-#include <memory>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -49,10 +49,9 @@ void insert_far_points(State& st) {
 // of area A holds at most about A / (pi (gamma rho / 2)^2) of them. The area is bounded by the
 // skin spheres' areas and rho from below by a quarter of the smallest sphere patch radius.
 std::size_t insertion_bound(const SkinModel& skin, double gamma) {
-  const double s = skin.parameters().shrink;
   double area = 0, r_min = HUGE_VAL;
   for (std::size_t i = 0; i < skin.num_balls(); ++i) {
-    const double r = std::sqrt(s) * skin.ball_radius(i);
+    const double r = patch_radius(skin, i);
     area += 4.0 * M_PI * r * r;
     r_min = std::min(r_min, r);
   }
@@ -140,12 +139,6 @@ void mesh_shell(State& st, std::size_t bound, std::size_t shells_done, std::size
   }
 }
 
-}  // namespace
-}  // namespace rub
-
-namespace rub {
-namespace {
-
 // Algorithm 1's loop over the shells: the samples, their triangulation and the candidates.
 void sample_skin(State& st, const SkinTopology& topology, bool with_scaffold, std::vector<std::string>& warnings) {
   const SkinModel& skin = st.skin;
@@ -153,7 +146,7 @@ void sample_skin(State& st, const SkinTopology& topology, bool with_scaffold, st
   const double s = skin.parameters().shrink;
   // Grid cells as wide as the largest gamma-ball search on sphere patches: at most 8 cells a query.
   double r_max = 0;
-  for (std::size_t i = 0; i < skin.num_balls(); ++i) r_max = std::max(r_max, std::sqrt(s) * skin.ball_radius(i));
+  for (std::size_t i = 0; i < skin.num_balls(); ++i) r_max = std::max(r_max, patch_radius(skin, i));
   st.samples.grid.h = 1.01 * params.gamma * r_max / (1.0 - params.gamma);
   st.samples.lipschitz_rho = s == 0.5;
   insert_far_points(st);

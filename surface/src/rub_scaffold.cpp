@@ -36,7 +36,7 @@ std::vector<Point> scaffold_candidates(const SkinModel& skin, double clearance, 
   r_max = 0;
   for (std::size_t i = 0; i < n; ++i) {
     c[i] = skin.ball_center(i);
-    r[i] = std::sqrt(skin.parameters().shrink) * skin.ball_radius(i);
+    r[i] = patch_radius(skin, i);
     r_max = std::max(r_max, r[i]);
   }
   PointGrid balls;
@@ -102,8 +102,8 @@ void insert_scaffold(State& st) {
   }
 }
 
-void check_scaffold_clearance(State& st, const Vec3& x, double rho) {
-  Scaffold& sc = st.scaffold;
+void check_scaffold_clearance(const State& st, const Vec3& x, double rho) {
+  const Scaffold& sc = st.scaffold;
   if (sc.pos.empty()) return;
   const double reach = st.params.scaffold_clearance * rho;
   if (sc.grid.any_near(x, reach, [&](int k) { return (sc.pos[k] - x).squaredNorm() <= reach * reach; }))

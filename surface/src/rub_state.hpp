@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdint>
 #include <deque>
-#include <unordered_map>
 #include <vector>
 
 #include <CGAL/Delaunay_triangulation_3.h>
@@ -75,6 +74,10 @@ using DT = CGAL::Delaunay_triangulation_3<K, Tds>;
 using Point = DT::Point;
 
 inline Vec3 vec(const Point& p) { return Vec3(p.x(), p.y(), p.z()); }
+// Radius of ball i's sphere patch on the skin, sqrt(s) times the skin ball's radius.
+inline double patch_radius(const SkinModel& skin, std::size_t i) {
+  return std::sqrt(skin.parameters().shrink) * skin.ball_radius(i);
+}
 inline Point point(const Vec3& v) { return Point(v.x(), v.y(), v.z()); }
 
 using TriKey = std::array<int, 3>;  // sorted sample ids
@@ -93,8 +96,8 @@ inline EdgeKey edge_key(int a, int b) {
 inline int edge_a(EdgeKey e) { return static_cast<int>(e >> 32); }
 inline int edge_b(EdgeKey e) { return static_cast<int>(e & 0xffffffffu); }
 
-// splitmix64 finaliser over the three ids: sample ids are dense and sequential, which a weak
-// mix turns into long bucket chains.
+// splitmix64 finaliser: sample ids and grid cells are dense and sequential, which a weak mix
+// turns into long probe runs.
 inline std::uint64_t mix64(std::uint64_t x) {
   x ^= x >> 30;
   x *= 0xBF58476D1CE4E5B9ull;
@@ -103,13 +106,6 @@ inline std::uint64_t mix64(std::uint64_t x) {
   x ^= x >> 31;
   return x;
 }
-struct TriKeyHash {
-  std::size_t operator()(const TriKey& k) const {
-    const std::uint64_t h = mix64(static_cast<std::uint64_t>(k[0]) ^ (static_cast<std::uint64_t>(k[1]) << 21) ^
-                                  (static_cast<std::uint64_t>(k[2]) << 42));
-    return static_cast<std::size_t>(mix64(h + static_cast<std::uint64_t>(k[2])));
-  }
-};
 struct EdgeKeyHash {
   std::size_t operator()(EdgeKey e) const noexcept { return static_cast<std::size_t>(mix64(e)); }
 };
@@ -140,16 +136,22 @@ struct EdgeTriangles {
       ++overflow;
     }
   }
-  void remove(int c) {
+  // Slot of the triangle with third vertex c, or -1 (not kept inline).
+  int find(int c) const {
     for (int i = 0; i < n; ++i)
-      if (third[i] == c) {
-        --n;
-        third[i] = third[n];
-        const bool last = (flipped >> n) & 1u;
-        flipped = static_cast<unsigned char>(last ? flipped | (1u << i) : flipped & ~(1u << i));
-        return;
-      }
-    if (overflow > 0) --overflow;
+      if (third[i] == c) return i;
+    return -1;
+  }
+  void remove(int c) {
+    const int i = find(c);
+    if (i < 0) {
+      if (overflow > 0) --overflow;
+      return;
+    }
+    --n;
+    third[i] = third[n];
+    const bool last = (flipped >> n) & 1u;
+    flipped = static_cast<unsigned char>(last ? flipped | (1u << i) : flipped & ~(1u << i));
   }
   bool is_flipped(int i) const { return (flipped >> i) & 1u; }
   std::size_t size() const { return static_cast<std::size_t>(n + overflow); }
@@ -282,7 +284,7 @@ std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& 
 // local); a sample that comes within params.scaffold_clearance rho of one throws ScaffoldConflict.
 struct ScaffoldConflict {};
 void insert_scaffold(State& st);
-void check_scaffold_clearance(State& st, const Vec3& x, double rho);
+void check_scaffold_clearance(const State& st, const Vec3& x, double rho);
 // rub_delaunay.cpp: insertion with a hint near the front edge; returns the new vertex.
 DT::Vertex_handle insert_sample(State& st, const Vec3& x, CellId cell, DT::Cell_handle hint);
 int add_sample(State& st, const Vec3& x, CellId cell);

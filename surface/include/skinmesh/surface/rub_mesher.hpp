@@ -23,7 +23,7 @@ struct RubParameters {
   double placement_factor = 1.3660254037844386;
   // Put a scaffold into the Delaunay triangulation before the first sample: the atom centres and
   // a coarse lattice in the solvent (0.7 to 1.7 patch radii outside the skin balls). It keeps each
-  // insertion's conflict region small (1.5-2x faster on proteins) and changes no decision of the
+  // insertion's conflict region small (1.4-2x faster on proteins) and changes no decision of the
   // mesher while every sample keeps 0.6 rho from it; if one does not, the mesher starts over
   // without it (RubStats::scaffold_dropped).
   bool scaffold = true;
@@ -68,7 +68,7 @@ struct RubStats {
   std::size_t front_edges_processed = 0;
   std::size_t seeds = 0;
   std::size_t scaffold_points = 0;   // atom centres and solvent points in the triangulation
-  bool scaffold_dropped = false;     // a sample came within 0.6 rho of one: meshed again without
+  bool scaffold_dropped = false;     // a sample came within scaffold_clearance rho of one: meshed again without
   double seconds_topology = 0, seconds_meshing = 0, seconds_cleanup = 0;
   double seconds_delaunay = 0;       // part of meshing spent in Delaunay insertion
 };
