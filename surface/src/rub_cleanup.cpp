@@ -24,34 +24,42 @@ int recorded_orientation(const State& st, const TriKey& key) {
 }  // namespace
 
 std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& st) {
+  const Samples& s = st.samples;
   const double eps = st.params.epsilon;
-  // A triangle with an edge of 2 epsilon/(1-epsilon) rho_max or longer fails the circumradius
-  // bound for any rho: most facets (the big ones inside and outside) are rejected from their
-  // vertex coordinates alone (1 % slack against rounding).
-  const double reach = 2.02 * eps / (1.0 - eps) * st.samples.max_rho;
-  const double reach2 = reach * reach;
+  // A triangle with an edge of 2 epsilon/(1-epsilon) rho_abc or longer fails the circumradius
+  // bound: most sample facets are rejected from their vertices alone (1 % slack against
+  // rounding). Candidates are small, so they pass this filter too.
+  const double edge_factor = 2.02 * eps / (1.0 - eps);
   std::vector<std::pair<TriKey, bool>> out;
-  for (auto f = st.dt.finite_facets_begin(); f != st.dt.finite_facets_end(); ++f) {
-    const DT::Cell_handle c = f->first;
-    const DT::Vertex_handle v0 = c->vertex((f->second + 1) & 3), v1 = c->vertex((f->second + 2) & 3),
-                            v2 = c->vertex((f->second + 3) & 3);
-    const bool marked = facet_marked(*f);
-    if (!marked && (CGAL::squared_distance(v0->point(), v1->point()) >= reach2 ||
-                    CGAL::squared_distance(v1->point(), v2->point()) >= reach2 ||
-                    CGAL::squared_distance(v0->point(), v2->point()) >= reach2))
-      continue;
-    if (v0->info() < 0 || v1->info() < 0 || v2->info() < 0) continue;
-    const TriKey key = tri_key(v0->info(), v1->info(), v2->info());
-    // A candidate is current (every facet whose Voronoi edge changed was re-tested): its
-    // crossing lies in the narrow window, so it is also the nearest one in the wide window and
-    // only its orientation is needed, which its edge list keeps.
-    if (const int recorded = marked ? recorded_orientation(st, key) : -1; recorded >= 0) {
-      out.emplace_back(key, recorded == 1);
-      continue;
+  // Each facet once, from the cell at the lower address: a comparison of handles, no visit to
+  // the neighbour (the scan touches every cell of the triangulation).
+  for (auto c = st.dt.finite_cells_begin(); c != st.dt.finite_cells_end(); ++c) {
+    int info[4];
+    for (int k = 0; k < 4; ++k) info[k] = c->vertex(k)->info();
+    for (int i = 0; i < 4; ++i) {
+      const int a = info[(i + 1) & 3], b = info[(i + 2) & 3], d = info[(i + 3) & 3];
+      if (a < 0 || b < 0 || d < 0) continue;  // far or scaffold points: not on the skin
+      const DT::Cell_handle n = c->neighbor(i);
+      if (!st.dt.is_infinite(n) && &*n < &*c) continue;
+      const double bound = edge_factor * std::min({s.rho[a], s.rho[b], s.rho[d]});
+      const double b2 = bound * bound;
+      if ((s.pos[a] - s.pos[b]).squaredNorm() >= b2 || (s.pos[b] - s.pos[d]).squaredNorm() >= b2 ||
+          (s.pos[a] - s.pos[d]).squaredNorm() >= b2)
+        continue;
+      const DT::Facet f(c, i);
+      const bool marked = facet_marked(f);
+      const TriKey key = tri_key(a, b, d);
+      // A candidate is current (every facet whose Voronoi edge changed was re-tested): its
+      // crossing lies in the narrow window, so it is also the nearest one in the wide window and
+      // only its orientation is needed, which its edge list keeps.
+      if (const int recorded = marked ? recorded_orientation(st, key) : -1; recorded >= 0) {
+        out.emplace_back(key, recorded == 1);
+        continue;
+      }
+      Candidate cd;
+      if (!restricted_crossing(st, f, eps, cd) && !(marked && is_candidate_facet(st, f, cd))) continue;
+      out.emplace_back(key, cd.flipped);
     }
-    Candidate cd;
-    if (!restricted_crossing(st, *f, eps, cd) && !(marked && is_candidate_facet(st, *f, cd))) continue;
-    out.emplace_back(key, cd.flipped);
   }
   std::sort(out.begin(), out.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
   return out;

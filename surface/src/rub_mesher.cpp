@@ -2,11 +2,13 @@
 // pop front edges, place a new sample for each, update the Delaunay triangulation and the
 // candidate triangles, until the front is empty. Finally the candidates of the epsilon-sampling
 // (restricted Delaunay triangles) are the mesh.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "rub_state.hpp"
 
@@ -196,11 +198,14 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   const auto restricted = restricted_delaunay_triangles(st);
   RubResult res;
   SurfaceMesh& m = res.mesh;
-  m.vertices = st.samples.pos;
-  m.normals = st.samples.normal;
-  m.local_length_scale = st.samples.rho;
-  m.vertex_shell = st.samples.shell;
+  // The samples are not needed after the clean-up: moved, not copied.
+  m.vertices = std::move(st.samples.pos);
+  m.normals = std::move(st.samples.normal);
+  m.local_length_scale = std::move(st.samples.rho);
+  m.vertex_shell = std::move(st.samples.shell);
   m.shells = topology.shells;
+  m.triangles.reserve(restricted.size());
+  m.triangle_shell.reserve(restricted.size());
   for (const auto& [key, flipped] : restricted) {
     std::array<int, 3> t{key[0], key[1], key[2]};
     if (flipped) std::swap(t[1], t[2]);
@@ -210,6 +215,7 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   // The retained triangulation: samples first, then the scaffold points (info -2 - k).
   res.delaunay.scaffold_points = st.scaffold.pos;
   const int n_samples = static_cast<int>(m.vertices.size());
+  res.delaunay.tetrahedra.reserve(st.dt.number_of_cells());
   for (auto c = st.dt.finite_cells_begin(); c != st.dt.finite_cells_end(); ++c) {
     std::array<int, 4> t;
     bool far = false;
