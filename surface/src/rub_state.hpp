@@ -24,6 +24,7 @@ using Vb = CGAL::Triangulation_vertex_base_with_info_3<int, K>;
 // so the hot path asks the triangulation, not a hash map, whether a facet is a candidate.
 struct FacetMarks {
   unsigned char bits = 0;    // CGAL leaves cell info uninitialised; cells are recycled
+  bool has_circumcentre = false;  // RubCell's circumcentre cache is valid (kept in this padding: 104-byte cells)
   unsigned int visit = 0;    // star scan that last visited the cell (see extract_candidate_triangles)
 };
 // Cell of D_i: CGAL's Delaunay cell with the facet marks and a circumcentre cache kept inline
@@ -44,29 +45,28 @@ class RubCell : public Base {
   const FacetMarks& info() const { return marks_; }
   // A cell whose vertices change forgets its circumcentre.
   void set_vertex(int i, Vertex_handle v) {
-    has_circumcentre_ = false;
+    marks_.has_circumcentre = false;
     Base::set_vertex(i, v);
   }
   void set_vertices() {
-    has_circumcentre_ = false;
+    marks_.has_circumcentre = false;
     Base::set_vertices();
   }
   void set_vertices(Vertex_handle v0, Vertex_handle v1, Vertex_handle v2, Vertex_handle v3) {
-    has_circumcentre_ = false;
+    marks_.has_circumcentre = false;
     Base::set_vertices(v0, v1, v2, v3);
   }
   const Point_3& circumcenter(const GT& gt = GT()) const {
-    if (!has_circumcentre_) {
+    if (!marks_.has_circumcentre) {
       circumcentre_ = Base::circumcenter(gt);
-      has_circumcentre_ = true;
+      marks_.has_circumcentre = true;
     }
     return circumcentre_;
   }
 
  private:
-  FacetMarks marks_;
+  mutable FacetMarks marks_;
   mutable Point_3 circumcentre_;
-  mutable bool has_circumcentre_ = false;
 };
 using Cb = RubCell<K>;
 using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
@@ -238,9 +238,11 @@ struct State {
   unsigned int star_visit = 0;
   // Scratch buffers reused by every insertion (allocation was a tenth of the run time).
   std::vector<DT::Facet> scratch_boundary, scratch_internal;
-  std::vector<DT::Cell_handle> scratch_cells, scratch_star;
+  std::vector<DT::Cell_handle> scratch_cells, scratch_star, scratch_found, scratch_stack;
 
-  State(const SkinModel& s, const RubParameters& p) : skin(s), params(p) {}
+  // The edge lists are the mesher's largest table after the triangulation: at robin_map's
+  // default 0.5 load a mesh of 600 k edges needs 2^21 buckets, at 0.75 it needs 2^20 (40 MB).
+  State(const SkinModel& s, const RubParameters& p) : skin(s), params(p) { edge_triangles.max_load_factor(0.75f); }
   // Far points (info -1) and scaffold points (info -2 - index) are not samples.
   bool is_far(DT::Vertex_handle v) const { return v->info() < 0; }
 };
