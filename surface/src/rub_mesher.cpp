@@ -195,8 +195,12 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   st.stats.seconds_meshing = seconds_since(t_start);
   // Clean-up: the restricted Delaunay triangles of the final epsilon-sampling are the mesh.
   const auto t_clean = Clock::now();
-  const auto restricted = restricted_delaunay_triangles(st);
   RubResult res;
+  // The retained triangulation comes out of the clean-up's pass over the cells: samples first,
+  // then the scaffold points.
+  res.delaunay.tetrahedra.reserve(st.dt.number_of_cells());
+  const auto restricted = restricted_delaunay_triangles(st, &res.delaunay.tetrahedra);
+  res.delaunay.scaffold_points = st.scaffold.pos;
   SurfaceMesh& m = res.mesh;
   // The samples are not needed after the clean-up: moved, not copied.
   m.vertices = std::move(st.samples.pos);
@@ -211,20 +215,6 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
     if (flipped) std::swap(t[1], t[2]);
     m.triangles.push_back(t);
     m.triangle_shell.push_back(m.vertex_shell[t[0]]);
-  }
-  // The retained triangulation: samples first, then the scaffold points (info -2 - k).
-  res.delaunay.scaffold_points = st.scaffold.pos;
-  const int n_samples = static_cast<int>(m.vertices.size());
-  res.delaunay.tetrahedra.reserve(st.dt.number_of_cells());
-  for (auto c = st.dt.finite_cells_begin(); c != st.dt.finite_cells_end(); ++c) {
-    std::array<int, 4> t;
-    bool far = false;
-    for (int k = 0; k < 4; ++k) {
-      const int info = c->vertex(k)->info();
-      far |= info == -1;
-      t[k] = info >= 0 ? info : n_samples + (-2 - info);
-    }
-    if (!far) res.delaunay.tetrahedra.push_back(t);
   }
   // The theory promises a closed mesh per shell; say so when this sampling did not deliver one.
   std::vector<std::size_t> shell_triangles(n_shells, 0), shell_boundary(n_shells, 0);

@@ -280,8 +280,11 @@ void remove_candidate(State& st, const TriKey& key);
 // rub_point_placement.cpp: Section 3.3, a new sample for front edge ab (false when none fits).
 bool locate_new_point(State& st, EdgeKey ab, Vec3& v, CellId& v_cell);
 // rub_cleanup.cpp: the restricted Delaunay triangles of the samples, sorted by key, each with
-// whether its outward normal is minus the plane normal of its sorted vertices.
-std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& st);
+// whether its outward normal is minus the plane normal of its sorted vertices. The same pass over
+// the cells appends to tetrahedra, when given, every cell without a far point (scaffold point k
+// numbered samples + k): the retained triangulation.
+std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& st,
+                                                                   std::vector<std::array<int, 4>>* tetrahedra = nullptr);
 // rub_scaffold.cpp: the atom centres inserted before any sample (they keep conflict regions
 // local); a sample that comes within params.scaffold_clearance rho of one throws ScaffoldConflict.
 struct ScaffoldConflict {};
