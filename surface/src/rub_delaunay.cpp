@@ -2,6 +2,7 @@
 // hint cell next to its front edge, the conflict region is carved out and re-filled, and the
 // candidate triangles destroyed with it are dropped before the new star is examined.
 #include <cmath>
+#include <stdexcept>
 
 #include "rub_state.hpp"
 
@@ -47,7 +48,8 @@ DT::Vertex_handle insert_sample(State& st, const Vec3& x, CellId cell, DT::Cell_
   boundary.clear();
   internal.clear();
   cells.clear();
-  st.dt.find_conflicts(p, c, std::back_inserter(boundary), std::back_inserter(cells), std::back_inserter(internal));
+  if (st.dt.dimension() != 3) throw std::logic_error("RUB mesher: a sample inserted before the far points");
+  st.dt.find_conflict_zone(p, c, boundary, cells, internal);
   // Triangles interior to the conflict region stop being Delaunay.
   for (const DT::Facet& f : internal) {
     if (!facet_marked(f)) continue;
@@ -61,7 +63,7 @@ DT::Vertex_handle insert_sample(State& st, const Vec3& x, CellId cell, DT::Cell_
     }
     if (!far) remove_candidate(st, tri_key(id[0], id[1], id[2]));
   }
-  const DT::Vertex_handle v = st.dt.insert_in_hole(p, cells.begin(), cells.end(), boundary.front().first, boundary.front().second);
+  const DT::Vertex_handle v = st.dt.fill_conflict_zone(p, boundary, cells);
   const int sid = add_sample(st, x, cell);
   v->info() = sid;
   st.samples.vertex[sid] = v;

@@ -70,7 +70,35 @@ class RubCell : public Base {
 };
 using Cb = RubCell<K>;
 using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
-using DT = CGAL::Delaunay_triangulation_3<K, Tds>;
+
+// D_i: CGAL's Delaunay triangulation with its own insertion step split in two. The mesher must
+// see the conflict zone before it is filled (its interior facets are the candidates the
+// insertion destroys). The public find_conflicts + insert_in_hole pair shows it, but clears and
+// re-marks the zone and always builds the star recursively; these two do what
+// Delaunay_triangulation_3::insert does between locate and return (small holes filled from the
+// boundary list), which took a quarter less time for the same points in the same order.
+using DelaunayBase = CGAL::Delaunay_triangulation_3<K, Tds>;
+class RubDelaunay : public DelaunayBase {
+  using Base = DelaunayBase;
+
+ public:
+  // The cells in conflict with p, grown from c (which must be one), with the zone's boundary and
+  // interior facets; the cells stay marked for fill_conflict_zone. Dimension 3 only.
+  template <class Facets, class Cells>
+  void find_conflict_zone(const Point& p, Cell_handle c, Facets& boundary, Cells& cells, Facets& internal) const {
+    const Conflict_tester_3 tester(p, this);
+    Base::find_conflicts(c, tester,
+                         CGAL::make_triple(std::back_inserter(boundary), std::back_inserter(cells), std::back_inserter(internal)));
+  }
+  // Replaces the zone just found by the star of p; nothing may change the triangulation between
+  // the two calls.
+  template <class Facets, class Cells>
+  Vertex_handle fill_conflict_zone(const Point& p, const Facets& boundary, const Cells& cells) {
+    if (tds().is_small_hole(boundary.size())) return this->_insert_in_small_hole(p, cells, boundary);
+    return this->_insert_in_hole(p, cells.begin(), cells.end(), boundary.back().first, boundary.back().second);
+  }
+};
+using DT = RubDelaunay;
 using Point = DT::Point;
 
 inline Vec3 vec(const Point& p) { return Vec3(p.x(), p.y(), p.z()); }
