@@ -137,6 +137,12 @@ inline std::uint64_t mix64(std::uint64_t x) {
 struct EdgeKeyHash {
   std::size_t operator()(EdgeKey e) const noexcept { return static_cast<std::size_t>(mix64(e)); }
 };
+// Edge lists by their lower sample id: four buckets per sample (it is the lower end of about three
+// candidate edges), so the lists of the samples near the front, inserted recently and numbered
+// closely, share cache lines instead of being scattered over the table.
+struct EdgeListHash {
+  std::size_t operator()(EdgeKey e) const noexcept { return static_cast<std::size_t>(((e >> 32) << 2) | (e & 3u)); }
+};
 
 // Unit normal of the plane of sample triangle p0 p1 p2 (ids sorted): the one formula for it, so
 // the candidate test and the front test see the same vector bit for bit.
@@ -259,7 +265,7 @@ struct State {
   Scaffold scaffold;
   // The candidate triangles S_i: marked in the cells of the triangulation (facet_marked) and
   // listed at each of their edges (an open-addressing map: one cache line a lookup).
-  tsl::robin_map<EdgeKey, EdgeTriangles, EdgeKeyHash> edge_triangles;
+  tsl::robin_map<EdgeKey, EdgeTriangles, EdgeListHash> edge_triangles;
   std::deque<EdgeKey> front;
   RubStats stats;
   int current_shell = -1;
