@@ -28,29 +28,24 @@ bool circumcircle(const Vec3& a, const Vec3& b, const Vec3& c, Vec3& o, double& 
 // decides which cell examines a facet two star cells share, so it is kept), found with the cells'
 // visit stamps instead of CGAL's conflict flags: no allocation and no clearing pass.
 void collect_star(State& st, DT::Vertex_handle v, unsigned int stamp, std::vector<DT::Cell_handle>& star) {
-  auto& found = st.scratch_found;
   auto& stack = st.scratch_stack;
-  found.clear();
+  star.clear();
   stack.clear();
-  const DT::Cell_handle d = v->cell();
-  d->info().visit = stamp;
-  found.push_back(d);
-  stack.push_back(d);
+  const auto discover = [&](DT::Cell_handle c) {
+    c->info().visit = stamp;
+    stack.push_back(c);
+    if (!st.dt.is_infinite(c)) star.push_back(c);
+  };
+  discover(v->cell());
   while (!stack.empty()) {
     const DT::Cell_handle c = stack.back();
     stack.pop_back();
     for (int i = 0; i < 4; ++i) {
       if (c->vertex(i) == v) continue;
       const DT::Cell_handle next = c->neighbor(i);
-      if (next->info().visit == stamp) continue;
-      next->info().visit = stamp;
-      stack.push_back(next);
-      found.push_back(next);
+      if (next->info().visit != stamp) discover(next);
     }
   }
-  star.clear();
-  for (const DT::Cell_handle& c : found)
-    if (!st.dt.is_infinite(c)) star.push_back(c);
 }
 
 }  // namespace
@@ -114,6 +109,7 @@ bool is_candidate_facet(const State& st, const DT::Facet& f, Candidate& out) {
 
 void extract_candidate_triangles(State& st, DT::Vertex_handle v) {
   auto& star = st.scratch_star;
+  // Two stamps: the star's search marks its cells with the first, the scan below with the second.
   collect_star(st, v, ++st.star_visit, star);
   const unsigned int visit = ++st.star_visit;
   // A triangle vab is a candidate only if its circumradius, at least |va|/2, is below

@@ -24,7 +24,7 @@ int recorded_orientation(const State& st, const TriKey& key) {
 }  // namespace
 
 std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& st,
-                                                                   std::vector<std::array<int, 4>>* tetrahedra) {
+                                                                   std::vector<std::array<int, 4>>& tetrahedra) {
   const Samples& s = st.samples;
   const int n_samples = static_cast<int>(s.pos.size());
   const double eps = st.params.epsilon;
@@ -38,10 +38,10 @@ std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& 
   for (auto c = st.dt.finite_cells_begin(); c != st.dt.finite_cells_end(); ++c) {
     int info[4];
     for (int k = 0; k < 4; ++k) info[k] = c->vertex(k)->info();
-    if (tetrahedra && info[0] != -1 && info[1] != -1 && info[2] != -1 && info[3] != -1) {
+    if (info[0] != -1 && info[1] != -1 && info[2] != -1 && info[3] != -1) {
       std::array<int, 4> t;  // scaffold point k (info -2 - k) is vertex n_samples + k
       for (int k = 0; k < 4; ++k) t[k] = info[k] >= 0 ? info[k] : n_samples + (-2 - info[k]);
-      tetrahedra->push_back(t);
+      tetrahedra.push_back(t);
     }
     for (int i = 0; i < 4; ++i) {
       const int a = info[(i + 1) & 3], b = info[(i + 2) & 3], d = info[(i + 3) & 3];

@@ -199,7 +199,7 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   // The retained triangulation comes out of the clean-up's pass over the cells: samples first,
   // then the scaffold points.
   res.delaunay.tetrahedra.reserve(st.dt.number_of_cells());
-  const auto restricted = restricted_delaunay_triangles(st, &res.delaunay.tetrahedra);
+  const auto restricted = restricted_delaunay_triangles(st, res.delaunay.tetrahedra);
   res.delaunay.scaffold_points = st.scaffold.pos;
   SurfaceMesh& m = res.mesh;
   // The samples are not needed after the clean-up: moved, not copied.

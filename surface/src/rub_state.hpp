@@ -25,7 +25,7 @@ using Vb = CGAL::Triangulation_vertex_base_with_info_3<int, K>;
 struct FacetMarks {
   unsigned char bits = 0;    // CGAL leaves cell info uninitialised; cells are recycled
   bool has_circumcentre = false;  // RubCell's circumcentre cache is valid (kept in this padding: 104-byte cells)
-  unsigned int visit = 0;    // star scan that last visited the cell (see extract_candidate_triangles)
+  unsigned int visit = 0;    // last star search or star scan that visited the cell (rub_candidates.cpp)
 };
 // Cell of D_i: CGAL's Delaunay cell with the facet marks and a circumcentre cache kept inline
 // (CGAL's Delaunay_triangulation_cell_base_with_circumcenter_3 allocates each cached point on
@@ -272,7 +272,7 @@ struct State {
   unsigned int star_visit = 0;
   // Scratch buffers reused by every insertion (allocation was a tenth of the run time).
   std::vector<DT::Facet> scratch_boundary, scratch_internal;
-  std::vector<DT::Cell_handle> scratch_cells, scratch_star, scratch_found, scratch_stack;
+  std::vector<DT::Cell_handle> scratch_cells, scratch_star, scratch_stack;
 
   // The edge lists are the mesher's largest table after the triangulation: at robin_map's
   // default 0.5 load a mesh of 600 k edges needs 2^21 buckets, at 0.75 it needs 2^20 (40 MB).
@@ -315,10 +315,10 @@ void remove_candidate(State& st, const TriKey& key);
 bool locate_new_point(State& st, EdgeKey ab, Vec3& v, CellId& v_cell);
 // rub_cleanup.cpp: the restricted Delaunay triangles of the samples, sorted by key, each with
 // whether its outward normal is minus the plane normal of its sorted vertices. The same pass over
-// the cells appends to tetrahedra, when given, every cell without a far point (scaffold point k
-// numbered samples + k): the retained triangulation.
+// the cells appends to tetrahedra every cell without a far point (scaffold point k numbered
+// samples + k): the retained triangulation.
 std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& st,
-                                                                   std::vector<std::array<int, 4>>* tetrahedra = nullptr);
+                                                                   std::vector<std::array<int, 4>>& tetrahedra);
 // rub_scaffold.cpp: the atom centres inserted before any sample (they keep conflict regions
 // local); a sample that comes within params.scaffold_clearance rho of one throws ScaffoldConflict.
 struct ScaffoldConflict {};
