@@ -1396,9 +1396,10 @@ TEST(RubMesherScaffold, WithoutScaffoldTheMeshPassesEveryCheck) {
   }
 }
 
-// The retained triangulation is Delaunay over samples and scaffold points (every circumsphere
-// empty of all of them), holds every mesh triangle as a face, and its scaffold points are atom
-// centres or solvent points.
+// The retained triangulation is Delaunay over samples, scaffold and far points (every circumsphere
+// empty of all of them), positively oriented, tiles the far points' cube (volumes add up, every
+// face shared by two tetrahedra but the cube's own), holds every mesh triangle as a face, and
+// its scaffold points are atom centres or solvent points.
 TEST(RubMesherScaffold, RetainedTriangulationIsDelaunayAndHoldsTheMesh) {
   const Atoms atoms = load_molecule("gly.pqr");
   const Meshed m = mesh_atoms(atoms, default_skin());
@@ -1424,14 +1425,21 @@ TEST(RubMesherScaffold, RetainedTriangulationIsDelaunayAndHoldsTheMesh) {
   std::vector<K::Point_3> pts;
   for (const Vec3& p : mesh.vertices) pts.emplace_back(p.x(), p.y(), p.z());
   for (const Vec3& p : d.scaffold_points) pts.emplace_back(p.x(), p.y(), p.z());
+  ASSERT_EQ(d.far_points.size(), 8u);
+  for (const Vec3& p : d.far_points) pts.emplace_back(p.x(), p.y(), p.z());
   std::set<std::array<int, 3>> faces;
-  std::size_t not_empty = 0, flat = 0, scaffold_tets = 0;
+  std::map<std::array<int, 3>, int> face_uses;
+  std::size_t not_empty = 0, flat = 0, negative = 0, scaffold_tets = 0;
+  double volume = 0.0;
   const auto side = K().side_of_bounded_sphere_3_object();
   for (const auto& t : d.tetrahedra) {
     for (int v : t) ASSERT_TRUE(v >= 0 && v < static_cast<int>(pts.size()));
     const int n = static_cast<int>(mesh.vertices.size());
     scaffold_tets += t[0] >= n || t[1] >= n || t[2] >= n || t[3] >= n;
-    if (CGAL::orientation(pts[t[0]], pts[t[1]], pts[t[2]], pts[t[3]]) == CGAL::COPLANAR) ++flat;
+    const CGAL::Orientation o = CGAL::orientation(pts[t[0]], pts[t[1]], pts[t[2]], pts[t[3]]);
+    flat += o == CGAL::COPLANAR;
+    negative += o == CGAL::NEGATIVE;
+    volume += CGAL::volume(pts[t[0]], pts[t[1]], pts[t[2]], pts[t[3]]);
     for (std::size_t i = 0; i < pts.size(); ++i) {
       if (static_cast<int>(i) == t[0] || static_cast<int>(i) == t[1] || static_cast<int>(i) == t[2] ||
           static_cast<int>(i) == t[3])
@@ -1442,9 +1450,27 @@ TEST(RubMesherScaffold, RetainedTriangulationIsDelaunayAndHoldsTheMesh) {
       std::array<int, 3> f{t[(k + 1) % 4], t[(k + 2) % 4], t[(k + 3) % 4]};
       std::sort(f.begin(), f.end());
       faces.insert(f);
+      ++face_uses[f];
     }
   }
   EXPECT_EQ(flat, 0u);
+  EXPECT_EQ(negative, 0u);
+  const double edge = (d.far_points[7] - d.far_points[0]).x();
+  EXPECT_NEAR(volume, edge * edge * edge, 1e-9 * edge * edge * edge) << "the tetrahedra do not tile the cube";
+  const int first_far = static_cast<int>(mesh.vertices.size() + d.scaffold_points.size());
+  std::size_t open_faces = 0;
+  for (const auto& [f, uses] : face_uses) {
+    // A face of the cube itself: three corners with one coordinate in common.
+    bool on_cube = f[0] >= first_far;
+    if (on_cube) {
+      const Vec3 &p0 = d.far_points[f[0] - first_far], &p1 = d.far_points[f[1] - first_far],
+                 &p2 = d.far_points[f[2] - first_far];
+      on_cube = false;
+      for (int axis = 0; axis < 3; ++axis) on_cube |= p0[axis] == p1[axis] && p1[axis] == p2[axis];
+    }
+    open_faces += uses != (on_cube ? 1 : 2);
+  }
+  EXPECT_EQ(open_faces, 0u) << "faces not shared by two tetrahedra inside the cube";
   EXPECT_EQ(not_empty, 0u) << "tetrahedra whose circumsphere holds a sample or scaffold point";
   EXPECT_GT(scaffold_tets, 0u);
   std::size_t missing = 0;

@@ -5,6 +5,7 @@
 // the circumcentre (Lemma 2.2 puts it within epsilon^2/2 rho_abc; the wider window keeps
 // triangles that miss that bound by rounding, as happens at the sampling's limit).
 #include <algorithm>
+#include <stdexcept>
 
 #include "rub_state.hpp"
 
@@ -19,6 +20,15 @@ int recorded_orientation(const State& st, const TriKey& key) {
   if (it == st.edge_triangles.end()) return -1;
   const int i = it->second.find(key[2]);
   return i < 0 ? -1 : it->second.is_flipped(i) ? 1 : 0;
+}
+
+// Output index of a far point: after the samples and the scaffold points.
+int far_index(const State& st, DT::Vertex_handle v) {
+  const int first = static_cast<int>(st.samples.pos.size() + st.scaffold.pos.size());
+  for (int k = 0; k < 8; ++k) {
+    if (st.far_vertices[k] == v) return first + k;
+  }
+  throw std::logic_error("RUB clean-up: a vertex with no index in the retained triangulation");
 }
 
 }  // namespace
@@ -38,11 +48,11 @@ std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& 
   for (auto c = st.dt.finite_cells_begin(); c != st.dt.finite_cells_end(); ++c) {
     int info[4];
     for (int k = 0; k < 4; ++k) info[k] = c->vertex(k)->info();
-    if (info[0] != -1 && info[1] != -1 && info[2] != -1 && info[3] != -1) {
-      std::array<int, 4> t;  // scaffold point k (info -2 - k) is vertex n_samples + k
-      for (int k = 0; k < 4; ++k) t[k] = info[k] >= 0 ? info[k] : n_samples + (-2 - info[k]);
-      tetrahedra.push_back(t);
+    std::array<int, 4> t;  // scaffold point k (info -2 - k) is vertex n_samples + k
+    for (int k = 0; k < 4; ++k) {
+      t[k] = info[k] >= 0 ? info[k] : info[k] <= -2 ? n_samples + (-2 - info[k]) : far_index(st, c->vertex(k));
     }
+    tetrahedra.push_back(t);  // CGAL's cells are positively oriented
     for (int i = 0; i < 4; ++i) {
       const int a = info[(i + 1) & 3], b = info[(i + 2) & 3], d = info[(i + 3) & 3];
       if (a < 0 || b < 0 || d < 0) continue;  // far or scaffold points: not on the skin

@@ -43,7 +43,8 @@ void insert_far_points(State& st) {
   const double r = 10.0 * (box[1] - box[0]).norm() + 10.0;
   for (int i = 0; i < 8; ++i) {
     const Vec3 p = c + r * Vec3(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1);
-    st.dt.insert(point(p))->info() = -1;
+    st.far_vertices[i] = st.dt.insert(point(p));
+    st.far_vertices[i]->info() = -1;
   }
 }
 
@@ -201,6 +202,7 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   res.delaunay.tetrahedra.reserve(st.dt.number_of_cells());
   const auto restricted = restricted_delaunay_triangles(st, res.delaunay.tetrahedra);
   res.delaunay.scaffold_points = st.scaffold.pos;
+  for (const auto& v : st.far_vertices) res.delaunay.far_points.push_back(vec(v->point()));
   SurfaceMesh& m = res.mesh;
   // The samples are not needed after the clean-up: moved, not copied.
   m.vertices = std::move(st.samples.pos);

@@ -263,6 +263,7 @@ struct State {
   DT dt;
   Samples samples;
   Scaffold scaffold;
+  std::array<DT::Vertex_handle, 8> far_vertices;  // the bounding cube's corners (info -1)
   // The candidate triangles S_i: marked in the cells of the triangulation (facet_marked) and
   // listed at each of their edges (an open-addressing map: one cache line a lookup).
   tsl::robin_map<EdgeKey, EdgeTriangles, EdgeListHash> edge_triangles;
@@ -315,8 +316,8 @@ void remove_candidate(State& st, const TriKey& key);
 bool locate_new_point(State& st, EdgeKey ab, Vec3& v, CellId& v_cell);
 // rub_cleanup.cpp: the restricted Delaunay triangles of the samples, sorted by key, each with
 // whether its outward normal is minus the plane normal of its sorted vertices. The same pass over
-// the cells appends to tetrahedra every cell without a far point (scaffold point k numbered
-// samples + k): the retained triangulation.
+// the cells appends every finite cell to tetrahedra, positively oriented (scaffold point k
+// numbered samples + k, far point k samples + scaffold + k): the retained triangulation.
 std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& st,
                                                                    std::vector<std::array<int, 4>>& tetrahedra);
 // rub_scaffold.cpp: the atom centres inserted before any sample (they keep conflict regions

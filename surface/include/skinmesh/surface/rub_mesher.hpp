@@ -51,15 +51,18 @@ struct SurfaceMesh {
   std::vector<Shell> shells;                 // as computed by compute_topology
 };
 
-// The Delaunay triangulation the mesher kept, for the volume stage: of the samples and of the
-// scaffold points (atom centres inside the molecule, lattice points in the solvent; none when
-// RubParameters::scaffold is off or was dropped). Vertex i < number of samples is SurfaceMesh::vertices[i], vertex
-// n + k is scaffold_points[k]. Every mesh triangle is a face of it. Tetrahedra that reach the
-// auxiliary far points the mesher adds to bound the triangulation are left out, so it lacks a
-// layer at the convex hull.
+// The Delaunay triangulation the mesher kept, for the volume stage, complete: every finite cell
+// of the mesher's triangulation. Vertex i < n (n = number of samples) is SurfaceMesh::vertices[i],
+// vertex n + k is scaffold_points[k] (atom centres inside the molecule, lattice points in the
+// solvent; none when RubParameters::scaffold is off or was dropped), vertex n + s + k is
+// far_points[k] (the eight corners of the cube that bounds the triangulation, far outside the
+// molecule). The tetrahedra are positively oriented and tile the cube (their union is the convex
+// hull of the far points), so a refinement can start from them without re-triangulating; every
+// mesh triangle is a face of them.
 struct SampleDelaunay {
   std::vector<std::array<int, 4>> tetrahedra;
   std::vector<Vec3> scaffold_points;
+  std::vector<Vec3> far_points;
 };
 
 struct RubStats {
