@@ -156,7 +156,7 @@ int run_volume(const VolumeOptions& options) {
   // A backend's refusal names the molecule it came from (the triangles are in the message).
   const volume::VolumeResult result = [&] {
     try {
-      return volume::mesh_volume(stage.rub.mesh, o.volume);
+      return volume::mesh_volume(stage.rub, o.volume);
     } catch (const volume::VolumeError& e) {
       throw volume::VolumeError(o.input.path + ": volume mesh failed: " + e.what(), e.offending_triangles());
     }
@@ -329,6 +329,14 @@ void add_common_options(CLI::App& command, CommonOptions& o) {
   command.add_option("--min-dihedral", v.min_dihedral, "Quality target: smallest dihedral angle, degrees")
       ->check(number_check([](double x) { return x >= 0.0 && x < 70.0; }, "[0,70)", "must be in [0, 70)"))
       ->capture_default_str();
+  command.add_option("--max-dihedral", v.max_dihedral, "Quality target: largest dihedral angle, degrees (0 = none)")
+      ->check(number_check([](double x) { return x == 0.0 || (x > 70.5 && x < 180.0); }, "0 or (70.5,180)",
+                           "must be in (70.5, 180), or 0"))
+      ->capture_default_str();
+  command.add_option("--rub-improvement-passes", v.rub_improvement_passes,
+                     "rub: passes of the improvement (edge removal, flips, smoothing, insertion) over the tets "
+                     "that miss a target")
+      ->capture_default_str();
   command.add_option("--max-volume", v.max_volume, "Largest tet volume, A^3 (0 = no bound)")
       ->check(non_negative())
       ->capture_default_str();
@@ -365,7 +373,7 @@ void add_common_options(CLI::App& command, CommonOptions& o) {
 
 // Ranges that depend on two options, checked by the stage's own validators.
 void check_common(CommonOptions& o) {
-  o.volume.backend = o.backend == "cgal" ? Backend::cgal : Backend::tetgen;
+  o.volume.backend = o.backend == "cgal" ? Backend::cgal : o.backend == "rub" ? Backend::rub : Backend::tetgen;
   o.volume.cavities = o.cavities == "solvent"    ? CavityMode::solvent
                       : o.cavities == "molecule" ? CavityMode::molecule
                                                  : CavityMode::separate;
@@ -403,7 +411,7 @@ void add_volume_command(CLI::App& app, std::function<int()>& selected) {
       ->required()
       ->check(volume_mesh_extension());
   command->add_option("--backend", options->common.backend, "Mesher: tetgen or cgal (CGAL Mesh_3)")
-      ->check(CLI::IsMember({"tetgen", "cgal"}))
+      ->check(CLI::IsMember({"tetgen", "cgal", "rub"}))
       ->capture_default_str();
   add_common_options(*command, options->common);
   command->callback([options, &selected] {

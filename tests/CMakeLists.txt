@@ -34,3 +34,7 @@ skinmesh_test(test_rub_delaunay test_rub_delaunay.cpp)
 target_include_directories(test_rub_delaunay PRIVATE ${PROJECT_SOURCE_DIR}/surface/src)
 set(SKINMESH_TEST_LIBS skinmesh_volume skinmesh_surface skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 skinmesh_test(test_volume test_volume.cpp)
+# The rub volume backend; white-box for the hand-off (volume/src).
+set(SKINMESH_TEST_LIBS skinmesh_volume skinmesh_surface skinmesh_io CGAL::CGAL tsl::robin_map)
+skinmesh_test(test_rub_volume test_rub_volume.cpp)
+target_include_directories(test_rub_volume PRIVATE ${PROJECT_SOURCE_DIR}/volume/src)

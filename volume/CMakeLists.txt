@@ -14,6 +14,12 @@ add_library(skinmesh_volume
   src/sizing.cpp
   src/tetgen_backend.cpp
   src/cgal_backend.cpp
+  src/protecting_balls.cpp
+  src/rub_handoff.cpp
+  src/rub_refine.cpp
+  src/rub_improve.cpp
+  src/rub_backend.cpp
+  src/tet_shape.cpp
   src/self_intersections.cpp
   src/tet_faces.cpp
   src/finish_mesh.cpp
@@ -29,4 +35,4 @@ target_include_directories(skinmesh_volume PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_include_directories(skinmesh_volume SYSTEM PRIVATE ${SKINMESH_TETGEN_INCLUDE_DIR})
 target_link_libraries(skinmesh_volume
   PUBLIC skinmesh_surface skinmesh_io nlohmann_json::nlohmann_json
-  PRIVATE CGAL::CGAL ${SKINMESH_TETGEN_LIBRARY} skinmesh_warnings)
+  PRIVATE CGAL::CGAL ${SKINMESH_TETGEN_LIBRARY} tsl::robin_map skinmesh_warnings)

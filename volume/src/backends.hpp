@@ -31,6 +31,8 @@ std::string format_number(double value);
 // Both throw VolumeError when the backend refuses the domain or fails.
 RawMesh run_tetgen(const Domain& domain, const VolumeParameters& params);
 RawMesh run_cgal(const Domain& domain, const VolumeParameters& params);
+// Our own refinement, seeded by the mesher's retained triangulation (rub_backend.cpp).
+RawMesh run_rub(const Domain& domain, const surface::RubResult& rub, const VolumeParameters& params);
 
 // Pairs of domain triangles that intersect other than in a shared vertex or edge (each pair
 // once, as domain triangle indices), at most max_pairs of them.

@@ -56,6 +56,7 @@
 #include <utility>
 
 #include "backends.hpp"
+#include "protecting_balls.hpp"
 
 namespace skinmesh::volume::detail {
 
@@ -69,23 +70,9 @@ using Point = Kernel::Point_3;
 constexpr double kProxySize = 0.05;
 // A segment is a triangle's dual when both its ends lie this close (A) to the dual line.
 constexpr double kDualTolerance = 1e-7;
-// Mesh_3's cell_size bounds circumradii; a regular tet of edge h has circumradius
-// sqrt(6)/4 h, so the same sizing field gives both backends the same edge lengths.
-constexpr double kCircumradiusPerEdge = 0.6123724356957945;
 
 Point to_point(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 Vec3 to_vec(const Point& p) { return {p.x(), p.y(), p.z()}; }
-
-double circumradius(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const double ab = (b - a).norm(), bc = (c - b).norm(), ca = (a - c).norm();
-  const double area2 = (b - a).cross(c - a).norm();  // twice the area
-  return area2 > 0.0 ? ab * bc * ca / (2.0 * area2) : std::max({ab, bc, ca});
-}
-
-Vec3 triangle_circumcentre(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 u = b - a, v = c - a, n = u.cross(v);
-  return a + (u.squaredNorm() * v.cross(n) + v.squaredNorm() * n.cross(u)) / (2.0 * n.squaredNorm());
-}
 
 // Surface patch ids: (region behind, region in front), as a labeled domain names them.
 using Patch = std::pair<int, int>;
@@ -210,56 +197,6 @@ using WeightedPoint = Tr::Weighted_point;
 using VertexHandle = Tr::Vertex_handle;
 using CellHandle = Tr::Cell_handle;
 
-// Open balls no new point may enter, looked up through a uniform grid.
-class ForbiddenBalls {
- public:
-  void add(const Vec3& centre, double radius) {
-    centres_.push_back(centre);
-    radii_.push_back(radius);
-  }
-
-  void build() {
-    std::vector<double> sorted = radii_;
-    std::sort(sorted.begin(), sorted.end());
-    cell_ = sorted.empty() ? 1.0 : std::max(2.0 * sorted[sorted.size() / 2], 1e-3);
-    for (std::size_t i = 0; i < centres_.size(); ++i) {
-      const auto lo = cell_of(centres_[i] - Vec3::Constant(radii_[i]));
-      const auto hi = cell_of(centres_[i] + Vec3::Constant(radii_[i]));
-      for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {
-        for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
-          for (std::int64_t z = lo[2]; z <= hi[2]; ++z) grid_[key({x, y, z})].push_back(static_cast<int>(i));
-        }
-      }
-    }
-  }
-
-  bool contains(const Vec3& p) const {
-    const auto found = grid_.find(key(cell_of(p)));
-    if (found == grid_.end()) return false;
-    for (int i : found->second) {
-      if ((p - centres_[i]).squaredNorm() < radii_[i] * radii_[i]) return true;
-    }
-    return false;
-  }
-
- private:
-  std::array<std::int64_t, 3> cell_of(const Vec3& p) const {
-    return {static_cast<std::int64_t>(std::floor(p.x() / cell_)),
-            static_cast<std::int64_t>(std::floor(p.y() / cell_)),
-            static_cast<std::int64_t>(std::floor(p.z() / cell_))};
-  }
-  static std::int64_t key(const std::array<std::int64_t, 3>& c) {
-    // 21 bits per axis: 2 million cells each way, far beyond any molecule's domain.
-    constexpr std::int64_t mask = (1 << 21) - 1;
-    return ((c[0] & mask) << 42) | ((c[1] & mask) << 21) | (c[2] & mask);
-  }
-
-  std::vector<Vec3> centres_;
-  std::vector<double> radii_;
-  double cell_ = 1.0;
-  std::unordered_map<std::int64_t, std::vector<int>> grid_;
-};
-
 // The refinement's cell criterion: radius-edge ratio and size as usual, measured on the
 // tet's own (unweighted) circumsphere, but a cell counts as bad only when the point Mesh_3
 // would insert for it is safe (file comment, step 2).
@@ -269,7 +206,7 @@ class ProtectedCellCriteria {
   using Is_cell_bad = boost::optional<Cell_quality>;
 
   ProtectedCellCriteria(double radius_edge, const SizingField* sizing,
-                        const ForbiddenBalls* forbidden, const Domain* domain, double inner_radius)
+                        const ProtectingBalls* forbidden, const Domain* domain, double inner_radius)
       : radius_edge_(radius_edge),
         sizing_(sizing),
         forbidden_(forbidden),
@@ -306,18 +243,11 @@ class ProtectedCellCriteria {
   }
 
  private:
-  // Strictly inside the outer boundary polyhedron, tested conservatively: inside its
-  // inscribed sphere, or inside the box by a small margin.
-  bool inside_outer(const Vec3& x) const {
-    const DomainInfo& info = domain_->info;
-    if (info.shape == OuterShape::sphere) return (x - info.centre).norm() < inner_radius_;
-    const Vec3 margin = Vec3::Constant(1e-9 * (info.box_max - info.box_min).maxCoeff());
-    return (x - info.box_min - margin).minCoeff() > 0.0 && (info.box_max - margin - x).minCoeff() > 0.0;
-  }
+  bool inside_outer(const Vec3& x) const { return strictly_inside_outer(*domain_, inner_radius_, x); }
 
   double radius_edge_;
   const SizingField* sizing_;
-  const ForbiddenBalls* forbidden_;
+  const ProtectingBalls* forbidden_;
   const Domain* domain_;
   double inner_radius_;
 };
@@ -387,19 +317,14 @@ std::vector<Tr::Facet> surface_facets(const Tr& tr, const Domain& domain,
 
 // For each RUB triangle, the smallest empty sphere through its vertices: centred at the point
 // of its dual segment nearest its circumcentre.
-ForbiddenBalls forbidden_balls(const Tr& tr, const Domain& domain, const std::vector<Tr::Facet>& facets) {
-  ForbiddenBalls balls;
+ProtectingBalls forbidden_balls(const Tr& tr, const Domain& domain, const std::vector<Tr::Facet>& facets) {
+  ProtectingBalls balls;
   for (std::size_t t = 0; t < domain.outer_first; ++t) {
     const auto& tri = domain.triangles[t];
-    const Vec3& a = domain.points[tri[0]];
-    const Vec3 centre = triangle_circumcentre(a, domain.points[tri[1]], domain.points[tri[2]]);
     const CellHandle c1 = facets[t].first, c2 = c1->neighbor(facets[t].second);
-    const Vec3 z1 = to_vec(c1->weighted_circumcenter(tr.geom_traits()));
-    const Vec3 z2 = to_vec(c2->weighted_circumcenter(tr.geom_traits()));
-    const Vec3 d = z2 - z1;
-    const double s = d.squaredNorm() > 0.0 ? std::clamp((centre - z1).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-    const Vec3 best = z1 + s * d;
-    balls.add(best, (best - a).norm());
+    balls.add(smallest_empty_ball(domain.points[tri[0]], domain.points[tri[1]], domain.points[tri[2]],
+                                  to_vec(c1->weighted_circumcenter(tr.geom_traits())),
+                                  to_vec(c2->weighted_circumcenter(tr.geom_traits()))));
   }
   balls.build();
   return balls;
@@ -466,7 +391,7 @@ RawMesh run_cgal(const Domain& domain, const VolumeParameters& params) {
   const std::vector<WeightedPoint> wp = weighted_points(domain);
   const std::vector<VertexHandle> vertex = insert_points(tr, wp);
   const std::vector<Tr::Facet> facets = surface_facets(tr, domain, vertex);
-  const ForbiddenBalls forbidden = forbidden_balls(tr, domain, facets);
+  const ProtectingBalls forbidden = forbidden_balls(tr, domain, facets);
   std::vector<DualLine> duals;
   for (std::size_t t = 0; t < domain.outer_first; ++t) {
     const auto& tri = domain.triangles[t];
@@ -474,7 +399,7 @@ RawMesh run_cgal(const Domain& domain, const VolumeParameters& params) {
     const Vec3& b = domain.points[tri[1]];
     const Vec3& c = domain.points[tri[2]];
     duals.push_back({triangle_circumcentre(a, b, c), (b - a).cross(c - a).normalized(),
-                     circumradius(a, b, c), Patch(domain.back_region[t], domain.front_region[t])});
+                     triangle_circumradius(a, b, c), Patch(domain.back_region[t], domain.front_region[t])});
   }
   CGAL::Bbox_3 bbox;
   for (const Vec3& p : domain.points) bbox += to_point(p).bbox();
@@ -490,14 +415,7 @@ RawMesh run_cgal(const Domain& domain, const VolumeParameters& params) {
     c3t3.set_index(v, ExactSurfaceDomain::Index(kOuterPatch));
   }
 
-  double inner_radius = std::numeric_limits<double>::infinity();
-  for (std::size_t t = domain.outer_first; t < domain.triangles.size(); ++t) {
-    const auto& tri = domain.triangles[t];
-    const Vec3& a = domain.points[tri[0]];
-    const Vec3 n = (domain.points[tri[1]] - a).cross(domain.points[tri[2]] - a).normalized();
-    inner_radius = std::min(inner_radius, std::abs(n.dot(a - domain.info.centre)));
-  }
-  inner_radius *= 1.0 - 1e-9;
+  const double inner_radius = outer_inradius(domain);
 
   phase_done("initial triangulation");
 

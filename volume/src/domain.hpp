@@ -66,6 +66,13 @@ struct SurfaceSides {
 };
 SurfaceSides surface_sides(const surface::Shell& shell, CavityMode cavities);
 
+// Radius of the sphere about the outer sphere's centre inscribed in its polyhedron (shrunk by a
+// rounding margin); unused for a box.
+double outer_inradius(const Domain& domain);
+// Strictly inside the outer boundary polyhedron, tested conservatively: inside the inscribed
+// sphere (outer_inradius), or inside the box by a rounding margin.
+bool strictly_inside_outer(const Domain& domain, double inradius, const Vec3& x);
+
 // Target edge length of a regular tet of the given volume.
 double regular_tet_edge(double volume);
 

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "domain.hpp"
@@ -155,6 +156,24 @@ OuterBoundary box_boundary(const Vec3& lo, const Vec3& hi, double edge) {
   }
   orient_outwards(boundary, 0.5 * (lo + hi));
   return boundary;
+}
+
+double outer_inradius(const Domain& domain) {
+  double inradius = std::numeric_limits<double>::infinity();
+  for (std::size_t t = domain.outer_first; t < domain.triangles.size(); ++t) {
+    const auto& tri = domain.triangles[t];
+    const Vec3& a = domain.points[tri[0]];
+    const Vec3 n = (domain.points[tri[1]] - a).cross(domain.points[tri[2]] - a).normalized();
+    inradius = std::min(inradius, std::abs(n.dot(a - domain.info.centre)));
+  }
+  return inradius * (1.0 - 1e-9);
+}
+
+bool strictly_inside_outer(const Domain& domain, double inradius, const Vec3& x) {
+  const DomainInfo& info = domain.info;
+  if (info.shape == OuterShape::sphere) return (x - info.centre).norm() < inradius;
+  const Vec3 margin = Vec3::Constant(1e-9 * (info.box_max - info.box_min).maxCoeff());
+  return (x - info.box_min - margin).minCoeff() > 0.0 && (info.box_max - margin - x).minCoeff() > 0.0;
 }
 
 }  // namespace skinmesh::volume::detail

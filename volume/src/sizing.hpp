@@ -13,6 +13,10 @@
 
 namespace skinmesh::volume::detail {
 
+// A regular tet of edge h has circumradius sqrt(6)/4 h: the circumradius bound a refinement
+// derives from the field, so every backend is asked for the same edge lengths.
+constexpr double kCircumradiusPerEdge = 0.6123724356957945;
+
 class SizingField {
  public:
   // max_edge <= 0: no cap.

@@ -36,7 +36,9 @@ std::string format_number(double value) {
 
 const char* stage_status() { return "tetgen and cgal backends"; }
 
-const char* to_string(Backend backend) { return backend == Backend::tetgen ? "tetgen" : "cgal"; }
+const char* to_string(Backend backend) {
+  return backend == Backend::tetgen ? "tetgen" : backend == Backend::cgal ? "cgal" : "rub";
+}
 
 const char* to_string(CavityMode mode) {
   switch (mode) {
@@ -58,6 +60,8 @@ void validate(const VolumeParameters& p) {
   require(finite(p.min_dihedral) && p.min_dihedral >= 0.0 && p.min_dihedral < 70.0,
           "min_dihedral", "must be in [0, 70) degrees");
   require(finite(p.max_volume) && p.max_volume >= 0.0, "max_volume", "must be >= 0 (0 = none)");
+  require(finite(p.max_dihedral) && (p.max_dihedral == 0.0 || (p.max_dihedral > 70.5 && p.max_dihedral < 180.0)),
+          "max_dihedral", "must be in (70.5, 180) degrees, or 0 for no target");
   require(finite(p.grading) && p.grading >= 0.0 && p.grading <= 10.0, "grading",
           "must be in [0, 10]");
   require(finite(p.cgal_optimizer_seconds) && p.cgal_optimizer_seconds >= 0.0,
@@ -78,6 +82,13 @@ void validate(const VolumeParameters& p) {
 }
 
 VolumeResult mesh_volume(const surface::SurfaceMesh& surface, const VolumeParameters& params) {
+  surface::RubResult rub;
+  rub.mesh = surface;
+  return mesh_volume(rub, params);
+}
+
+VolumeResult mesh_volume(const surface::RubResult& rub, const VolumeParameters& params) {
+  const surface::SurfaceMesh& surface = rub.mesh;
   validate(params);
   VolumeResult result;
   result.backend = params.backend;
@@ -89,7 +100,8 @@ VolumeResult mesh_volume(const surface::SurfaceMesh& surface, const VolumeParame
 
   start = std::chrono::steady_clock::now();
   detail::RawMesh raw = params.backend == Backend::tetgen ? detail::run_tetgen(domain, params)
-                                                          : detail::run_cgal(domain, params);
+                        : params.backend == Backend::cgal ? detail::run_cgal(domain, params)
+                                                          : detail::run_rub(domain, rub, params);
   result.seconds_backend = detail::seconds_since(start);
   result.backend_settings = raw.settings;
   result.warnings = raw.warnings;

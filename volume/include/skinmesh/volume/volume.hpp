@@ -35,7 +35,7 @@ constexpr int kBoundaryMolecularSurface = 1;
 constexpr int kBoundaryOuter = 2;
 constexpr int kBoundaryCavitySurface = 3;
 
-enum class Backend { tetgen, cgal };
+enum class Backend { tetgen, cgal, rub };
 // What buried cavities become: solvent (region 2, their surface marked 1), part of the
 // molecule (filled: the cavity surface is dropped from the domain), or their own region 3
 // (surface marked 3).
@@ -59,8 +59,9 @@ struct VolumeParameters {
   double margin = 0.0;
 
   // Quality targets, the same for both backends.
-  double radius_edge = 1.5;    // largest circumradius / shortest edge of a tet (>= 1)
-  double min_dihedral = 15.0;  // smallest dihedral angle, degrees (0 = no target)
+  double radius_edge = 2.0;    // largest circumradius / shortest edge of a tet (>= 1)
+  double min_dihedral = 18.0;  // smallest dihedral angle, degrees (0 = no target)
+  double max_dihedral = 150.0; // largest dihedral angle, degrees (0 = no target)
   double max_volume = 0.0;     // largest tet volume, A^3 (0 = no bound)
   // Target edge length h(x) = h_surface + grading * distance(x, molecular surface), capped by
   // max_volume: tets next to the molecule have the surface mesh's size and grow linearly
@@ -87,6 +88,11 @@ struct VolumeParameters {
   bool cgal_perturb = true;
   bool cgal_exude = true;
   double cgal_optimizer_seconds = 60.0;  // time limit of each optimizer (0 = none)
+
+  // rub: passes of the improvement over the tets that miss a target (each pass tries edge
+  // removal, 2-3 flips, smoothing and vertex insertion on every such tet, worst first; it stops
+  // early when a pass changes nothing).
+  std::size_t rub_improvement_passes = 12;
 };
 
 // Throws std::invalid_argument naming the field when a value is out of range.
@@ -222,6 +228,7 @@ class VolumeError : public std::runtime_error {
 // chosen backend, then checks and measures the result. Throws VolumeError when the backend
 // fails and std::invalid_argument on bad parameters.
 VolumeResult mesh_volume(const surface::SurfaceMesh& surface, const VolumeParameters& params = {});
+VolumeResult mesh_volume(const surface::RubResult& rub, const VolumeParameters& params = {});
 
 // The checks mesh_volume runs, usable on any mesh.
 TetQuality measure_tets(const VolumeMesh& mesh);
