@@ -28,6 +28,7 @@
 #include "huge_pages.hpp"
 #include "mesher_options.hpp"
 #include "molecule_input.hpp"
+#include "output_paths.hpp"
 #include "peak_memory.hpp"
 #include "progress.hpp"
 #include "stopwatch.hpp"
@@ -746,9 +747,9 @@ CLI::Validator surface_mesh_extension() {
 
 void check_surface_options(const SurfaceOptions& options) {
   skinmesh::apps::check_mesher_options(options.rub);
-  if (options.mesh_path == options.report_path) {
-    throw CLI::ValidationError("--report", "must differ from the mesh file --output");
-  }
+  std::vector<skinmesh::apps::NamedPath> outputs = {{"--output", options.mesh_path}};
+  if (!options.report_path.empty()) outputs.push_back({"--report", options.report_path});
+  skinmesh::apps::check_output_paths({{"MOLECULE", options.input.path}}, outputs);
 }
 
 void add_surface_options(CLI::App& command, SurfaceOptions& options) {
@@ -795,7 +796,11 @@ void print_error(const std::string& message) {
 // Every failure ends here as one line on stderr and an exit code, never as a crash.
 int run_reporting_errors(const Runner& run) {
   try {
-    return run();
+    const int code = run();
+    // A report that never reached stdout (> /dev/full, a closed pipe) is an output error too.
+    std::cout.flush();
+    if (!std::cout) throw skinmesh::io::OutputError("standard output", "write failed (disk full, closed pipe or I/O error)");
+    return code;
   } catch (const skinmesh::io::InputError& e) {
     print_error(e.what());
     return kExitInputError;

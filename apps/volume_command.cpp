@@ -18,6 +18,7 @@
 #include "cli_checks.hpp"
 #include "mesher_options.hpp"
 #include "molecule_input.hpp"
+#include "output_paths.hpp"
 #include "peak_memory.hpp"
 #include "progress.hpp"
 #include "skinmesh/io/histogram_svg.hpp"
@@ -249,6 +250,11 @@ std::vector<std::size_t> coarser(const std::vector<std::size_t>& counts) {
   return merged;
 }
 
+std::string svg_output_path(const CompareOptions& options) {
+  return !options.svg_path.empty() ? options.svg_path
+                                   : std::filesystem::path(options.common.input.path).stem().string() + ".dihedral.svg";
+}
+
 int run_compare(const CompareOptions& options) {
   const CommonOptions& o = options.common;
   if (!options.svg_path.empty()) check_output_folder(options.svg_path);
@@ -259,9 +265,7 @@ int run_compare(const CompareOptions& options) {
   const std::vector<volume::BackendRun> runs = volume::compare_backends(stage.rub.mesh, o.volume);
   progress.end();
 
-  const std::string svg = !options.svg_path.empty()
-                              ? options.svg_path
-                              : std::filesystem::path(o.input.path).stem().string() + ".dihedral.svg";
+  const std::string svg = svg_output_path(options);
   std::vector<io::HistogramSeries> series;
   const char* colours[] = {"#1f77b4", "#d62728"};
   for (std::size_t i = 0; i < runs.size(); ++i) {
@@ -408,6 +412,10 @@ void add_volume_command(CLI::App& app, std::function<int()>& selected) {
   add_common_options(*command, options->common);
   command->callback([options, &selected] {
     check_common(options->common);
+    std::vector<NamedPath> outputs;
+    for (const std::string& path : options->outputs) outputs.push_back({"--output", path});
+    if (!options->common.report_path.empty()) outputs.push_back({"--report", options->common.report_path});
+    check_output_paths({{"MOLECULE", options->common.input.path}}, outputs);
     selected = [options] { return run_volume(*options); };
   });
 }
@@ -425,6 +433,9 @@ void add_compare_command(CLI::App& app, std::function<int()>& selected) {
   add_common_options(*command, options->common);
   command->callback([options, &selected] {
     check_common(options->common);
+    std::vector<NamedPath> outputs = {{"--svg", svg_output_path(*options)}};
+    if (!options->common.report_path.empty()) outputs.push_back({"--report", options->common.report_path});
+    check_output_paths({{"MOLECULE", options->common.input.path}}, outputs);
     selected = [options] { return run_compare(*options); };
   });
 }

@@ -22,7 +22,6 @@ add_library(skinmesh_io
   src/write_histogram_svg.cpp
 )
 target_include_directories(skinmesh_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# VTK writes the .vtp surfaces; private, so users of skinmesh_io need no VTK headers.
-find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel CommonMisc IOXML)
-target_link_libraries(skinmesh_io PRIVATE skinmesh_warnings ZLIB::ZLIB
-                      VTK::CommonCore VTK::CommonDataModel VTK::CommonMisc VTK::IOXML)
+# The VTK XML files are written by our own writer (src/vtk_xml_writer.cpp) with zlib; VTK's
+# readers are only needed by the tests that read them back.
+target_link_libraries(skinmesh_io PRIVATE skinmesh_warnings ZLIB::ZLIB)

@@ -11,12 +11,17 @@
 #include <ostream>
 #include <string>
 #include <type_traits>
+#include <utility>
+#include <vector>
 
 namespace skinmesh::io::detail {
 
 // Opens a temporary file next to path, lets fill write to it, checks that every byte reached
 // the file and renames it to path (write_atomically); failures throw OutputError naming path.
 void write_stream_atomically(const std::string& path, const std::function<void(std::ostream&)>& fill);
+
+// The same for files that belong together (write_atomically_together): all or none appear.
+void write_streams_atomically(const std::vector<std::pair<std::string, std::function<void(std::ostream&)>>>& files);
 
 // The shortest decimal text that reads back as the same double, so text formats lose nothing.
 void put_number(std::ostream& out, double value);

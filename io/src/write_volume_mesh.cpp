@@ -82,9 +82,8 @@ bool is_volume_mesh_path(const std::string& path) {
 std::vector<std::string> write_volume_mesh(const std::string& path, const TetMeshData& mesh) {
   const std::string extension = lower_extension(path);
   if (extension == ".vtu") {
-    write_vtu(path, mesh);
     const std::string boundary = boundary_path_for(path);
-    write_boundary_vtp(boundary, mesh);
+    write_vtu_with_boundary(path, boundary, mesh);
     return {path, boundary};
   }
   if (extension == ".msh") {

@@ -70,4 +70,31 @@ void write_atomically(const std::string& path,
 // Writes text to path atomically (write_atomically with a plain file stream).
 void write_text_file(const std::string& path, const std::string& text);
 
+// One file of write_atomically_together: its path and the function that fills a temporary.
+struct AtomicOutput {
+  std::string path;
+  std::function<void(const std::string& temp_path)> write;
+};
+
+// Files that belong together (a .vtu and its .boundary.vtp) appear together or not at all:
+// all are written to temporaries first; when one fails, every temporary is removed and no
+// target is touched; then all are renamed.
+void write_atomically_together(const std::vector<AtomicOutput>& outputs);
+
+// Where the writers put an output, and what they refuse:
+// - a symlink is written through: the file it points to (at the end of the chain) is
+//   replaced, the link stays;
+// - an existing character device (/dev/null, /dev/stdout) is written directly, without a
+//   temporary (it cannot be renamed onto, and replacing it by a file would break it);
+// - an existing directory, fifo, socket or block device is refused with OutputError.
+// check_output_target throws that OutputError up front, before any work is done.
+void check_output_target(const std::string& path);
+// The file a write to path lands in: the end of its chain of symlinks, or path itself.
+std::string resolve_output_path(const std::string& path);
+bool is_character_device(const std::string& path);
+
+// True when a and b name the same file: the same device and inode when both exist, else
+// (neither exists) the same path once symlinks, "." and ".." are resolved.
+bool same_file(const std::string& a, const std::string& b);
+
 }  // namespace skinmesh::io

@@ -37,6 +37,8 @@ std::string boundary_path_for(const std::string& vtu_path);
 void write_vtu(const std::string& path, const TetMeshData& mesh);
 // .vtp over the same points (same order), triangles with Int32 cell data `boundary`.
 void write_boundary_vtp(const std::string& path, const TetMeshData& mesh);
+// Both: path (.vtu) and boundary_path (.vtp) appear together or not at all.
+void write_vtu_with_boundary(const std::string& path, const std::string& boundary_path, const TetMeshData& mesh);
 // Gmsh 4.1 ASCII: one volume entity per region and one surface entity per boundary id,
 // each in the physical group of the same id, named in $PhysicalNames (molecule, solvent,
 // cavity; molecular_surface, outer_boundary, cavity_surface).
@@ -49,7 +51,8 @@ void write_medit(const std::string& path, const TetMeshData& mesh);
 const std::vector<std::string>& volume_mesh_extensions();
 bool is_volume_mesh_path(const std::string& path);
 
-// Writes by extension (case-insensitive); a .vtu also writes its boundary .vtp. Returns the
+// Writes by extension (case-insensitive); a .vtu also writes its boundary .vtp (both or
+// neither appear). Returns the
 // paths written. Throws std::invalid_argument for an unknown extension or a malformed mesh,
 // OutputError when a file cannot be written.
 std::vector<std::string> write_volume_mesh(const std::string& path, const TetMeshData& mesh);

@@ -1,0 +1,60 @@
+// The command line's outputs checked against each other and against the inputs before any
+// work starts: two names of one file (./s.off and s.off, a hard link, a symlink, the derived
+// NAME.boundary.vtp of a .vtu) would make one output overwrite another, or the molecule.
+// Character devices (/dev/null, /dev/stdout) are exempt: writing to one twice destroys nothing.
+// A failure is a command-line error (CLI::ValidationError, exit code 105).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "skinmesh/io/surface_mesh_io.hpp"
+#include "skinmesh/io/volume_mesh_io.hpp"
+
+namespace skinmesh::apps {
+
+// An output or input file with the option that named it ("--report", "MOLECULE").
+struct NamedPath {
+  std::string option;
+  std::string path;
+};
+
+// Outputs as written: every .vtu also writes NAME.boundary.vtp (io::write_volume_mesh).
+inline std::vector<NamedPath> with_derived_outputs(const std::vector<NamedPath>& outputs) {
+  std::vector<NamedPath> all;
+  for (const NamedPath& output : outputs) {
+    all.push_back(output);
+    if (CLI::detail::to_lower(std::filesystem::path(output.path).extension().string()) == ".vtu")
+      all.push_back({output.option + " (its boundary file)", io::boundary_path_for(output.path)});
+  }
+  return all;
+}
+
+inline void check_output_paths(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& given_outputs) {
+  const std::vector<NamedPath> outputs = with_derived_outputs(given_outputs);
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const NamedPath& out = outputs[i];
+    try {
+      io::check_output_target(out.path);
+    } catch (const io::OutputError& e) {
+      throw CLI::ValidationError(out.option, e.what());
+    }
+    if (io::is_character_device(out.path)) continue;
+    for (const NamedPath& in : inputs) {
+      if (io::same_file(out.path, in.path))
+        throw CLI::ValidationError(out.option, "'" + out.path + "' is the input file " + in.option + " '" +
+                                                   in.path + "'; writing it would destroy the input");
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (io::same_file(out.path, outputs[j].path))
+        throw CLI::ValidationError(out.option, "'" + out.path + "' is the same file as " + outputs[j].option +
+                                                   " '" + outputs[j].path + "'; every output needs its own file");
+    }
+  }
+}
+
+}  // namespace skinmesh::apps
