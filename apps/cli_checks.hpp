@@ -2,6 +2,7 @@
 // stock range validators print the full range up to DBL_MAX instead.
 #pragma once
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -50,6 +51,24 @@ inline CLI::Validator positive() {
 inline CLI::Validator open_unit_interval() {
   return number_check([](double v) { return v > 0.0 && v < 1.0; }, "(0,1)",
                       "must be strictly between 0 and 1");
+}
+
+// --tetgen-switches: TetGen 1.5 ignores letters it does not know, so a typo would pass
+// silently. Accepted: its switch letters (tetgen.h, tetgenbehavior), digits and the '.', '/',
+// 'e', '+', '-' of their numbers. 'h' (help: TetGen prints and exits) is refused too.
+inline CLI::Validator tetgen_switch_check() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        static const std::string kLetters = "psrqYRwblLmaADidcMXzfenvgkBNEFIJCQVxOoST";
+        for (const char c : text) {
+          const bool number = std::isdigit(static_cast<unsigned char>(c)) || c == '.' || c == '/' || c == '+' || c == '-';
+          if (number || kLetters.find(c) != std::string::npos) continue;
+          return std::string("unknown TetGen switch '") + c + "' in '" + text + "' (TetGen 1.5 switches: " +
+                 kLetters + ", with their numbers)";
+        }
+        return {};
+      },
+      "SWITCHES");
 }
 
 }  // namespace skinmesh::apps

@@ -31,6 +31,7 @@
 #include "output_paths.hpp"
 #include "peak_memory.hpp"
 #include "progress.hpp"
+#include "size_guard.hpp"
 #include "stopwatch.hpp"
 #include "volume_command.hpp"
 #include "skinmesh/io/molecule.hpp"
@@ -344,6 +345,7 @@ struct SurfaceOptions {
   std::string report_path;  // "" = no JSON report file
   skinmesh::surface::RubParameters rub;  // the mesher options (mesher_options.hpp)
   bool skip_self_intersection = false;  // --no-self-intersection-check
+  bool force = false;  // --force: mesh even when the size estimate is above its bound (size_guard.hpp)
 };
 
 // Wall time of each phase, in seconds.
@@ -440,6 +442,7 @@ skinmesh::surface::SurfaceMesh mesh_skin(const SurfaceOptions& options,
   const std::string phase = "meshing the surface";
   skinmesh::surface::RubParameters params = options.rub;
   params.progress = meshing_progress(phase, options.output.quiet);
+  skinmesh::apps::check_run_size(model, params, nullptr, options.force);
   progress.begin(phase);
   skinmesh::surface::RubResult result = skinmesh::surface::rub_mesh(model, report.topology, params);
   report.seconds.meshing = progress.end();
@@ -760,6 +763,8 @@ void add_surface_options(CLI::App& command, SurfaceOptions& options) {
   command.add_option("--report", options.report_path, "Also write the report as JSON to this file");
   command.add_flag("--no-self-intersection-check", options.skip_self_intersection,
                    "Skip the exact self-intersection test of the mesh (it takes a while on large meshes)");
+  command.add_flag("--force", options.force,
+                   "Mesh even when the estimated size is above what fits in memory (10 million samples)");
 }
 
 void add_surface_command(CLI::App& app, Runner& selected) {
@@ -807,6 +812,9 @@ int run_reporting_errors(const Runner& run) {
   } catch (const skinmesh::io::OutputError& e) {
     print_error(e.what());
     return kExitOutputError;
+  } catch (const CLI::Error& e) {  // a check that needs the input (size_guard.hpp): still the options' fault
+    print_error(e.what());
+    return e.get_exit_code();
   } catch (const std::exception& e) {
     print_error(e.what());
     return kExitInternalError;

@@ -21,6 +21,7 @@
 #include "output_paths.hpp"
 #include "peak_memory.hpp"
 #include "progress.hpp"
+#include "size_guard.hpp"
 #include "skinmesh/io/histogram_svg.hpp"
 #include "skinmesh/io/molecule.hpp"
 #include "skinmesh/io/surface_mesh_io.hpp"
@@ -58,6 +59,7 @@ struct CommonOptions {
   std::string report_path;
   bool json = false;
   bool quiet = false;
+  bool force = false;  // --force: mesh even when a size estimate is above its bound (size_guard.hpp)
 };
 
 struct VolumeOptions {
@@ -89,6 +91,7 @@ SurfaceStage make_surface(const CommonOptions& options, Progress& progress) {
   const surface::SkinModel model =
       build_skin_model(stage.molecule, atom_centres(stage.molecule), options.input.skin_parameters());
   stage.seconds_model = progress.end();
+  check_run_size(model, options.rub, &options.volume, options.force);
 
   progress.begin("computing the topology");
   const surface::SkinTopology topology = surface::compute_topology(model);
@@ -353,7 +356,8 @@ void add_common_options(CLI::App& command, CommonOptions& o) {
       ->check(number_check([](double x) { return x == 0.0 || (x > 90.0 && x < 180.0); }, "0 or (90,180)",
                            "must be in (90, 180), or 0"))
       ->capture_default_str();
-  command.add_option("--tetgen-switches", v.tetgen_switches, "Extra TetGen switches appended (e.g. V or O7)");
+  command.add_option("--tetgen-switches", v.tetgen_switches, "Extra TetGen switches appended (e.g. V or O7)")
+      ->check(tetgen_switch_check());
   command.add_flag("--cgal-odt", v.cgal_odt, "CGAL: run ODT smoothing before perturb and exude");
   command.add_flag("--cgal-lloyd", v.cgal_lloyd, "CGAL: run Lloyd smoothing before perturb and exude");
   command.add_flag("!--no-cgal-perturb", v.cgal_perturb, "CGAL: skip sliver perturbation");
@@ -365,6 +369,9 @@ void add_common_options(CLI::App& command, CommonOptions& o) {
   command.add_option("--report", o.report_path, "Also write the report as JSON to this file");
   command.add_flag("--json", o.json, "Print the report as one JSON object on stdout instead of text");
   command.add_flag("-q,--quiet", o.quiet, "No progress lines and no reader warnings on stderr (errors still show)");
+  command.add_flag("--force", o.force,
+                   "Mesh even when the estimated size is above what fits in memory (10 million surface samples, "
+                   "40 million tets)");
 }
 
 // Ranges that depend on two options, checked by the stage's own validators.

@@ -40,8 +40,8 @@ void check_atom(const std::string& file, std::size_t line, const std::array<doub
     throw InputError(file, line, "negative radius " + format_number(radius) + " for " + describe(atom));
   if (radius > options.max_radius)
     throw InputError(file, line, "radius " + format_number(radius) + " for " + describe(atom) +
-                                     " is larger than the maximum " + format_number(options.max_radius) +
-                                     " A (ReadOptions::max_radius); are the columns in the expected order?");
+                                     " is larger than the largest radius " + format_number(options.max_radius) +
+                                     " A accepted for an atom; are the columns in the expected order?");
 }
 
 void check_charge(const std::string& file, std::size_t line, double charge, const AtomLabel& atom) {
@@ -206,12 +206,12 @@ void finish_molecule(Molecule& m, const ReadOptions& options, const std::string&
   if (m.size() == 0) {
     if (m.waters_dropped > 0)
       throw InputError(m.source, 0, "no atoms left: all " + std::to_string(m.waters_dropped) +
-                                        " atoms are waters (set ReadOptions::keep_water to keep them)");
+                                        " atoms are waters (--keep-water keeps them)");
     throw InputError(m.source, 0, "no atoms found (expected " + expected_records + ")");
   }
   if (m.waters_dropped > 0)
     m.warnings.push_back("dropped " + std::to_string(m.waters_dropped) + " water atom" +
-                         (m.waters_dropped == 1 ? "" : "s") + " (set ReadOptions::keep_water to keep them)");
+                         (m.waters_dropped == 1 ? "" : "s") + " (--keep-water keeps them)");
   if (m.altlocs_skipped > 0)
     m.warnings.push_back("skipped " + std::to_string(m.altlocs_skipped) +
                          " atoms of alternative locations (kept the first altloc of each residue)");

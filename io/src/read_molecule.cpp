@@ -40,12 +40,12 @@ Molecule read_molecule(const std::string& path, const ReadOptions& options) {
       throw InputError(path, 0, "unknown molecule format " +
                                     (extension.empty() ? std::string("(no extension)") : "'." + extension + "'") +
                                     "; expected .pqr, .pdb, .ent, .cif, .mmcif or .xyzr, optionally .gz, "
-                                    "or name the format in ReadOptions::format");
+                                    "or name the format with --format");
   } else {
     format = format_of(detail::to_lower(options.format));
     if (format.empty())
       throw InputError(path, 0, "unknown molecule format '" + options.format +
-                                    "' in ReadOptions::format; expected pqr, pdb, mmcif or xyzr");
+                                    "' (--format); expected pqr, pdb, mmcif or xyzr");
   }
   if (format == "pqr") return read_pqr(path, options);
   if (format == "xyzr") return read_xyzr(path, options);

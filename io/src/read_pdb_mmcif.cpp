@@ -5,6 +5,7 @@
 #include <gemmi/mmcif.hpp>
 #include <gemmi/pdb.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cctype>
 #include <cmath>
@@ -147,6 +148,33 @@ void complete_atom_site_loop(gemmi::cif::Document& doc) {
   }
 }
 
+// gemmi silently reads no atoms from an _atom_site loop that lacks a column it needs; name
+// the first missing one instead of "no atoms found". "a|b": either column will do.
+void check_atom_site_columns(const gemmi::cif::Document& doc, const std::string& path) {
+  static const char* const kNeeded[] = {
+      "id", "type_symbol", "label_asym_id", "Cartn_x", "Cartn_y", "Cartn_z", "auth_seq_id",
+      "label_comp_id|auth_comp_id", "label_atom_id|auth_atom_id"};
+  if (doc.blocks.empty()) return;
+  for (const gemmi::cif::Item& item : doc.blocks[0].items) {
+    if (item.type != gemmi::cif::ItemType::Loop) continue;
+    const gemmi::cif::Loop& loop = item.loop;
+    const bool atom_site = std::any_of(loop.tags.begin(), loop.tags.end(), [](const std::string& tag) {
+      return tag.compare(0, 11, "_atom_site.") == 0;
+    });
+    if (!atom_site) continue;
+    for (const char* needed : kNeeded) {
+      const std::string names(needed);
+      const std::size_t bar = names.find('|');
+      const std::string first = "_atom_site." + names.substr(0, bar);
+      const std::string second = bar == std::string::npos ? "" : "_atom_site." + names.substr(bar + 1);
+      if (loop.has_tag(first) || (!second.empty() && loop.has_tag(second))) continue;
+      throw InputError(path, item.line_number > 0 ? static_cast<std::size_t>(item.line_number) : 0,
+                       "the _atom_site loop has no column " + first + (second.empty() ? "" : " (nor " + second + ")") +
+                           "; its atoms cannot be read");
+    }
+  }
+}
+
 // Line number in a gemmi error message: "FILE:12:3: ..." (mmCIF) or "Problem in line 12: ..."
 // (PDB); 0 when there is none.
 std::size_t line_in_gemmi_message(const std::string& message, const std::string& path) {
@@ -170,8 +198,11 @@ gemmi::Structure parse_structure(const std::string& text, const std::string& pat
   try {
     if (format == CoordinateFormat::pdb) return gemmi::read_pdb_from_memory(text.data(), text.size(), path);
     gemmi::cif::Document doc = gemmi::cif::read_memory(text.data(), text.size(), path.c_str());
+    check_atom_site_columns(doc, path);
     complete_atom_site_loop(doc);
     return gemmi::make_structure(doc);
+  } catch (const InputError&) {
+    throw;
   } catch (const std::exception& error) {
     const char* kind = format == CoordinateFormat::pdb ? "PDB" : "mmCIF";
     throw InputError(path, line_in_gemmi_message(error.what(), path),

@@ -87,14 +87,24 @@ struct PqrLabels {
 
 // Reads name, residue name, optional chain and residue number from the fields before the
 // numbers: record [serial] name resname [chain] resnum. record_length: see atom_record_length.
+// A line one number short (no radius) has its residue number read as the x coordinate and a
+// name as the residue number; total_fields lets the message say what is really wrong.
+std::string too_few_fields(std::size_t total_fields) {
+  return "the line has " + std::to_string(total_fields) +
+         " fields, too few numbers after the residue name for 'resnum x y z charge radius': is the radius (or the "
+         "charge) missing? " + std::string(kLayout);
+}
+
 PqrLabels read_labels(const std::vector<std::string_view>& fields, std::size_t record_length,
-                      const std::string& path, std::size_t line) {
+                      std::size_t total_fields, const std::string& path, std::size_t line) {
   std::vector<std::string_view> rest;
   if (fields[0].size() > record_length) rest.push_back(fields[0].substr(record_length));  // glued serial
   rest.insert(rest.end(), fields.begin() + 1, fields.end());
-  if (rest.size() < 4)
+  if (rest.size() < 4) {
+    if (total_fields < 10) throw InputError(path, line, too_few_fields(total_fields));
     throw InputError(path, line, "found " + std::to_string(rest.size()) +
                                      " fields between the record name and the coordinates; " + kLayout);
+  }
   PqrLabels labels;
   labels.name = rest[1];
   labels.residue_name = rest[2];
@@ -104,8 +114,10 @@ PqrLabels read_labels(const std::vector<std::string_view>& fields, std::size_t r
   else
     split_glued_chain(number, labels.chain);
   // parse_leading_int: an insertion code may follow the number ("52A").
-  if (!detail::parse_leading_int(number, labels.residue_number))
+  if (!detail::parse_leading_int(number, labels.residue_number)) {
+    if (rest.size() == 4 && total_fields < 11) throw InputError(path, line, too_few_fields(total_fields));
     throw InputError(path, line, "residue number '" + std::string(number) + "' is not an integer; " + kLayout);
+  }
   return labels;
 }
 
@@ -144,8 +156,9 @@ Molecule read_pqr(const std::string& path, const ReadOptions& options) {
     if (record_length == 0 || current_model != static_cast<std::size_t>(options.model)) continue;
 
     double values[5];
+    const std::size_t total_fields = fields.size();
     take_last_five_numbers(fields, path, reader.line_number(), values);
-    PqrLabels labels = read_labels(fields, record_length, path, reader.line_number());
+    PqrLabels labels = read_labels(fields, record_length, total_fields, path, reader.line_number());
     detail::AtomLabel label{labels.name, labels.residue_name, labels.chain, labels.residue_number, 0, 0};
     detail::check_atom(path, reader.line_number(), {values[0], values[1], values[2]}, values[4], options, label);
     detail::check_charge(path, reader.line_number(), values[3], label);

@@ -1,0 +1,34 @@
+// Refuses, before the work starts, a run whose size cannot finish on a workstation
+// (--max-volume 0.001 on a protein, --epsilon 0.001 on one atom), unless --force: such a run
+// would otherwise fill the memory for hours and die without a result. The estimates:
+//   surface samples ~ sum over atoms of exposed patch-sphere area / (gamma rho)^2, rho the
+//     patch radius (measured at the defaults: one atom 558 estimated / 437 meshed, 2lzt 33k /
+//     about 30k, the 1oel assembly 1.44M / 1.9M: within about 30 %);
+//   tets >= domain volume / max_volume, the domain at least the sphere of radius (molecule
+//     radius + margin, 20 A when the margin is 0); only when --max-volume is given (the
+//     grading's sizing field alone makes meshes of the surface's size).
+// Bounds: kMaxSurfaceSamples and kMaxTets, about 16 GB each at the measured 1.6 kB a sample
+// (mesher) and 0.4 kB a tet (either backend).
+#pragma once
+
+#include <cstddef>
+
+#include "skinmesh/surface/rub_mesher.hpp"
+#include "skinmesh/surface/skin_model.hpp"
+#include "skinmesh/volume/volume.hpp"
+
+namespace skinmesh::apps {
+
+constexpr double kMaxSurfaceSamples = 1e7;
+constexpr double kMaxTets = 4e7;
+
+double estimate_surface_samples(const surface::SkinModel& model, double gamma);
+// 0 when max_volume is 0 (no bound to estimate from).
+double estimate_min_tets(const surface::SkinModel& model, const volume::VolumeParameters& params);
+
+// Throws CLI::ValidationError (exit 105) naming the estimate, the bound and --force when an
+// estimate is above its bound and force is false. volume may be null (surface only).
+void check_run_size(const surface::SkinModel& model, const surface::RubParameters& rub,
+                    const volume::VolumeParameters* volume, bool force);
+
+}  // namespace skinmesh::apps
