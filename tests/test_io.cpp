@@ -549,7 +549,7 @@ TEST(IoBadInput, UnknownFormat) {
 
 TEST(IoBadInput, GarbledLines) {
   expect_input_error(fixture("garbled_coordinate.pqr"), 4, "y coordinate 'abc' is not a number");
-  expect_input_error(fixture("missing_field.pqr"), 1, "found 3 fields between the record name and the coordinates");
+  expect_input_error(fixture("missing_field.pqr"), 1, "the line has 9 fields, too few numbers after the residue name for 'resnum x y z charge radius': is the radius (or the charge) missing?");
   expect_input_error(fixture("garbled_coordinate.pdb"), 4, "x coordinate 'ab.cde' in columns 31-38 is not a number");
   expect_input_error(fixture("short_line.pdb"), 2, "line too short");
   expect_input_error(fixture("garbled_line.xyzr"), 4, "expected 4 numbers 'x y z r', found 3 fields");

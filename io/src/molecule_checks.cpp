@@ -40,7 +40,7 @@ void check_atom(const std::string& file, std::size_t line, const std::array<doub
     throw InputError(file, line, "negative radius " + format_number(radius) + " for " + describe(atom));
   if (radius > options.max_radius)
     throw InputError(file, line, "radius " + format_number(radius) + " for " + describe(atom) +
-                                     " is larger than the largest radius " + format_number(options.max_radius) +
+                                     " is larger than the maximum " + format_number(options.max_radius) +
                                      " A accepted for an atom; are the columns in the expected order?");
 }
 
