@@ -34,3 +34,8 @@ skinmesh_test(test_rub_delaunay test_rub_delaunay.cpp)
 target_include_directories(test_rub_delaunay PRIVATE ${PROJECT_SOURCE_DIR}/surface/src)
 set(SKINMESH_TEST_LIBS skinmesh_volume skinmesh_surface skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 skinmesh_test(test_volume test_volume.cpp)
+# Output safety: the writers and the command line (run as a program, so skinmesh is built first).
+set(SKINMESH_TEST_LIBS skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+skinmesh_test(test_output_safety test_output_safety.cpp)
+add_dependencies(test_output_safety skinmesh)
+target_compile_definitions(test_output_safety PRIVATE SKINMESH_CLI="$<TARGET_FILE:skinmesh>")

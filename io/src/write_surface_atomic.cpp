@@ -38,17 +38,16 @@ constexpr int kSlots = 64;
 constexpr std::size_t kSlotPath = 4096;
 struct TempSlot {
   std::atomic<int> state{0};  // 0 free, 1 being filled, 2 live
+  pid_t owner = 0;  // a forked child (the TetGen backend) must not remove its parent's files
   char path[kSlotPath];
 };
 TempSlot g_slots[kSlots];
-pid_t g_owner = 0;  // a forked child (the TetGen backend) must not remove its parent's files
 constexpr int kSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT};
 
 extern "C" void remove_temporaries_and_die(int sig) {
-  if (::getpid() == g_owner) {
-    for (TempSlot& slot : g_slots) {
-      if (slot.state.load() == 2) ::unlink(slot.path);
-    }
+  const pid_t self = ::getpid();
+  for (TempSlot& slot : g_slots) {
+    if (slot.state.load() == 2 && slot.owner == self) ::unlink(slot.path);
   }
   ::signal(sig, SIG_DFL);
   ::raise(sig);
@@ -56,7 +55,6 @@ extern "C" void remove_temporaries_and_die(int sig) {
 
 // Only where the program left the default action: an ignored signal or its own handler stays.
 void install_handlers() {
-  g_owner = ::getpid();
   for (const int sig : kSignals) {
     struct sigaction old {};
     if (::sigaction(sig, nullptr, &old) != 0 || old.sa_handler != SIG_DFL) continue;
@@ -77,6 +75,7 @@ int track_temporary(const std::string& path) {
     int expected = 0;
     if (g_slots[i].state.compare_exchange_strong(expected, 1)) {
       std::memcpy(g_slots[i].path, path.c_str(), path.size() + 1);
+      g_slots[i].owner = ::getpid();
       g_slots[i].state.store(2);
       return i;
     }
