@@ -332,6 +332,16 @@ TEST(CliOutputs, DevicesAndSymlinks) {
   EXPECT_EQ(read_all(dir / "real" / "mesh.off").substr(0, 3), "OFF");
 }
 
+TEST(CliOutputs, ReportToDevStdoutReachesAPipe) {
+  const fs::path dir = fresh_dir("cli_stdout");
+  const fs::path piped = dir / "piped.json";
+  // --json off: stdout carries the text report after the JSON file's text.
+  const std::string command = std::string(SKINMESH_CLI) + " surface " + kMolecules + "born-ion.pqr -q -o " +
+                              (dir / "s.off").string() + " --report /dev/stdout | cat > " + piped.string();
+  EXPECT_EQ(std::system(command.c_str()), 0);
+  EXPECT_NE(read_all(piped).find("\"command\": \"surface\""), std::string::npos) << read_all(piped);
+}
+
 TEST(CliOutputs, LostStdoutIsExit3) {
   std::string err;
   EXPECT_EQ(run_cli("info " + kMolecules + "born-ion.pqr --json", &err, "/dev/full"), 3) << err;

@@ -130,8 +130,27 @@ struct Placement {
   bool direct = false;
 };
 
+// /dev/stdout and /dev/fd/N lead into /proc/self/fd, whose links name an open file, a pipe
+// ("pipe:[1234]") or a terminal: the user means that open file, so it is written in place.
+bool is_open_file_link(const fs::path& path) {
+  const std::string text = path.string();
+  return text.rfind("/proc/", 0) == 0 || text.rfind("/dev/fd/", 0) == 0;
+}
+
 Placement place(const std::string& path) {
-  Placement p{path, follow_links(fs::path(path)), false};
+  Placement p{path, fs::path(path), false};
+  std::error_code error;
+  fs::path hop = p.target;
+  for (int hops = 0; hops < 40 && fs::is_symlink(fs::symlink_status(hop, error)); ++hops) {
+    const fs::path link = fs::read_symlink(hop, error);
+    if (error) break;
+    hop = link.is_absolute() ? link : hop.parent_path() / link;
+    if (is_open_file_link(hop)) {
+      p.direct = true;
+      return p;
+    }
+  }
+  p.target = follow_links(p.target);
   if (p.target.filename().empty()) throw OutputError(path, "not a file name");
   struct stat st {};
   if (::stat(p.target.c_str(), &st) == 0) {
