@@ -2,8 +2,8 @@
 // (--max-volume 0.001 on a protein, --epsilon 0.001 on one atom), unless --force: such a run
 // would otherwise fill the memory for hours and die without a result. The estimates:
 //   surface samples ~ sum over atoms of exposed patch-sphere area / (gamma rho)^2, rho the
-//     patch radius (measured at the defaults: one atom 558 estimated / 437 meshed, 2lzt 33k /
-//     about 30k, the 1oel assembly 1.44M / 1.9M: within about 30 %);
+//     patch radius (measured at the defaults: one atom 558 estimated / 437 samples meshed,
+//     2lzt 32,987 / 30,075, the 1oel assembly 1.44 million / about 1.9 million);
 //   tets >= domain volume / max_volume, the domain at least the sphere of radius (molecule
 //     radius + margin, 20 A when the margin is 0); only when --max-volume is given (the
 //     grading's sizing field alone makes meshes of the surface's size).
