@@ -28,8 +28,10 @@
 #include "huge_pages.hpp"
 #include "mesher_options.hpp"
 #include "molecule_input.hpp"
+#include "output_paths.hpp"
 #include "peak_memory.hpp"
 #include "progress.hpp"
+#include "size_guard.hpp"
 #include "stopwatch.hpp"
 #include "volume_command.hpp"
 #include "skinmesh/io/molecule.hpp"
@@ -343,6 +345,7 @@ struct SurfaceOptions {
   std::string report_path;  // "" = no JSON report file
   skinmesh::surface::RubParameters rub;  // the mesher options (mesher_options.hpp)
   bool skip_self_intersection = false;  // --no-self-intersection-check
+  bool force = false;  // --force: mesh even when the size estimate is above its bound (size_guard.hpp)
 };
 
 // Wall time of each phase, in seconds.
@@ -439,6 +442,7 @@ skinmesh::surface::SurfaceMesh mesh_skin(const SurfaceOptions& options,
   const std::string phase = "meshing the surface";
   skinmesh::surface::RubParameters params = options.rub;
   params.progress = meshing_progress(phase, options.output.quiet);
+  skinmesh::apps::check_run_size(model, params, nullptr, options.force);
   progress.begin(phase);
   skinmesh::surface::RubResult result = skinmesh::surface::rub_mesh(model, report.topology, params);
   report.seconds.meshing = progress.end();
@@ -746,9 +750,9 @@ CLI::Validator surface_mesh_extension() {
 
 void check_surface_options(const SurfaceOptions& options) {
   skinmesh::apps::check_mesher_options(options.rub);
-  if (options.mesh_path == options.report_path) {
-    throw CLI::ValidationError("--report", "must differ from the mesh file --output");
-  }
+  std::vector<skinmesh::apps::NamedPath> outputs = {{"--output", options.mesh_path}};
+  if (!options.report_path.empty()) outputs.push_back({"--report", options.report_path});
+  skinmesh::apps::check_output_paths({{"MOLECULE", options.input.path}}, outputs);
 }
 
 void add_surface_options(CLI::App& command, SurfaceOptions& options) {
@@ -759,6 +763,8 @@ void add_surface_options(CLI::App& command, SurfaceOptions& options) {
   command.add_option("--report", options.report_path, "Also write the report as JSON to this file");
   command.add_flag("--no-self-intersection-check", options.skip_self_intersection,
                    "Skip the exact self-intersection test of the mesh (it takes a while on large meshes)");
+  command.add_flag("--force", options.force,
+                   "Mesh even when the estimated size is above what fits in memory (10 million samples)");
 }
 
 void add_surface_command(CLI::App& app, Runner& selected) {
@@ -795,13 +801,20 @@ void print_error(const std::string& message) {
 // Every failure ends here as one line on stderr and an exit code, never as a crash.
 int run_reporting_errors(const Runner& run) {
   try {
-    return run();
+    const int code = run();
+    // A report that never reached stdout (> /dev/full, a closed pipe) is an output error too.
+    std::cout.flush();
+    if (!std::cout) throw skinmesh::io::OutputError("standard output", "write failed (disk full, closed pipe or I/O error)");
+    return code;
   } catch (const skinmesh::io::InputError& e) {
     print_error(e.what());
     return kExitInputError;
   } catch (const skinmesh::io::OutputError& e) {
     print_error(e.what());
     return kExitOutputError;
+  } catch (const CLI::Error& e) {  // a check that needs the input (size_guard.hpp): still the options' fault
+    print_error(e.what());
+    return e.get_exit_code();
   } catch (const std::exception& e) {
     print_error(e.what());
     return kExitInternalError;

@@ -18,8 +18,10 @@
 #include "cli_checks.hpp"
 #include "mesher_options.hpp"
 #include "molecule_input.hpp"
+#include "output_paths.hpp"
 #include "peak_memory.hpp"
 #include "progress.hpp"
+#include "size_guard.hpp"
 #include "skinmesh/io/histogram_svg.hpp"
 #include "skinmesh/io/molecule.hpp"
 #include "skinmesh/io/surface_mesh_io.hpp"
@@ -57,6 +59,7 @@ struct CommonOptions {
   std::string report_path;
   bool json = false;
   bool quiet = false;
+  bool force = false;  // --force: mesh even when a size estimate is above its bound (size_guard.hpp)
 };
 
 struct VolumeOptions {
@@ -88,6 +91,7 @@ SurfaceStage make_surface(const CommonOptions& options, Progress& progress) {
   const surface::SkinModel model =
       build_skin_model(stage.molecule, atom_centres(stage.molecule), options.input.skin_parameters());
   stage.seconds_model = progress.end();
+  check_run_size(model, options.rub, &options.volume, options.force);
 
   progress.begin("computing the topology");
   const surface::SkinTopology topology = surface::compute_topology(model);
@@ -249,6 +253,11 @@ std::vector<std::size_t> coarser(const std::vector<std::size_t>& counts) {
   return merged;
 }
 
+std::string svg_output_path(const CompareOptions& options) {
+  return !options.svg_path.empty() ? options.svg_path
+                                   : std::filesystem::path(options.common.input.path).stem().string() + ".dihedral.svg";
+}
+
 int run_compare(const CompareOptions& options) {
   const CommonOptions& o = options.common;
   if (!options.svg_path.empty()) check_output_folder(options.svg_path);
@@ -259,9 +268,7 @@ int run_compare(const CompareOptions& options) {
   const std::vector<volume::BackendRun> runs = volume::compare_backends(stage.rub.mesh, o.volume);
   progress.end();
 
-  const std::string svg = !options.svg_path.empty()
-                              ? options.svg_path
-                              : std::filesystem::path(o.input.path).stem().string() + ".dihedral.svg";
+  const std::string svg = svg_output_path(options);
   std::vector<io::HistogramSeries> series;
   const char* colours[] = {"#1f77b4", "#d62728"};
   for (std::size_t i = 0; i < runs.size(); ++i) {
@@ -357,7 +364,8 @@ void add_common_options(CLI::App& command, CommonOptions& o) {
       ->check(number_check([](double x) { return x == 0.0 || (x > 90.0 && x < 180.0); }, "0 or (90,180)",
                            "must be in (90, 180), or 0"))
       ->capture_default_str();
-  command.add_option("--tetgen-switches", v.tetgen_switches, "Extra TetGen switches appended (e.g. V or O7)");
+  command.add_option("--tetgen-switches", v.tetgen_switches, "Extra TetGen switches appended (e.g. V or O7)")
+      ->check(tetgen_switch_check());
   command.add_flag("--cgal-odt", v.cgal_odt, "CGAL: run ODT smoothing before perturb and exude");
   command.add_flag("--cgal-lloyd", v.cgal_lloyd, "CGAL: run Lloyd smoothing before perturb and exude");
   command.add_flag("!--no-cgal-perturb", v.cgal_perturb, "CGAL: skip sliver perturbation");
@@ -369,6 +377,9 @@ void add_common_options(CLI::App& command, CommonOptions& o) {
   command.add_option("--report", o.report_path, "Also write the report as JSON to this file");
   command.add_flag("--json", o.json, "Print the report as one JSON object on stdout instead of text");
   command.add_flag("-q,--quiet", o.quiet, "No progress lines and no reader warnings on stderr (errors still show)");
+  command.add_flag("--force", o.force,
+                   "Mesh even when the estimated size is above what fits in memory (10 million surface samples, "
+                   "40 million tets)");
 }
 
 // Ranges that depend on two options, checked by the stage's own validators.
@@ -416,6 +427,10 @@ void add_volume_command(CLI::App& app, std::function<int()>& selected) {
   add_common_options(*command, options->common);
   command->callback([options, &selected] {
     check_common(options->common);
+    std::vector<NamedPath> outputs;
+    for (const std::string& path : options->outputs) outputs.push_back({"--output", path});
+    if (!options->common.report_path.empty()) outputs.push_back({"--report", options->common.report_path});
+    check_output_paths({{"MOLECULE", options->common.input.path}}, outputs);
     selected = [options] { return run_volume(*options); };
   });
 }
@@ -433,6 +448,9 @@ void add_compare_command(CLI::App& app, std::function<int()>& selected) {
   add_common_options(*command, options->common);
   command->callback([options, &selected] {
     check_common(options->common);
+    std::vector<NamedPath> outputs = {{"--svg", svg_output_path(*options)}};
+    if (!options->common.report_path.empty()) outputs.push_back({"--report", options->common.report_path});
+    check_output_paths({{"MOLECULE", options->common.input.path}}, outputs);
     selected = [options] { return run_compare(*options); };
   });
 }
