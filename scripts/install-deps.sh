@@ -7,6 +7,7 @@ PACKAGES=(
   build-essential cmake pkg-config
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libtet1.5-dev
+  libgmsh-dev
   tao-pegtl-dev
   libeigen3-dev
   libvtk9-dev

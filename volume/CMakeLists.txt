@@ -1,9 +1,12 @@
-# The volume stage (issue: volume meshes): tet meshes of molecule, solvent and cavities with
-# the RUB surface kept, through TetGen or CGAL Mesh_3.
+# The volume stage: tet meshes of molecule, solvent and cavities with the RUB surface kept,
+# through TetGen, CGAL Mesh_3 or gmsh (HXT).
 
 # Debian's libtet1.5-dev ships the library and tetgen.h without a CMake package.
 find_path(SKINMESH_TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
 find_library(SKINMESH_TETGEN_LIBRARY NAMES tet REQUIRED)
+# Debian's libgmsh-dev (gmsh 4.8): gmsh.h and libgmsh, no CMake package either.
+find_path(SKINMESH_GMSH_INCLUDE_DIR gmsh.h REQUIRED)
+find_library(SKINMESH_GMSH_LIBRARY NAMES gmsh REQUIRED)
 
 add_library(skinmesh_volume
   src/volume.cpp
@@ -14,6 +17,8 @@ add_library(skinmesh_volume
   src/sizing.cpp
   src/tetgen_backend.cpp
   src/cgal_backend.cpp
+  src/gmsh_backend.cpp
+  src/backend_table.cpp
   src/self_intersections.cpp
   src/tet_faces.cpp
   src/finish_mesh.cpp
@@ -26,7 +31,7 @@ add_library(skinmesh_volume
 )
 target_include_directories(skinmesh_volume PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_include_directories(skinmesh_volume SYSTEM PRIVATE ${SKINMESH_TETGEN_INCLUDE_DIR})
+target_include_directories(skinmesh_volume SYSTEM PRIVATE ${SKINMESH_TETGEN_INCLUDE_DIR} ${SKINMESH_GMSH_INCLUDE_DIR})
 target_link_libraries(skinmesh_volume
   PUBLIC skinmesh_surface skinmesh_io nlohmann_json::nlohmann_json
-  PRIVATE CGAL::CGAL ${SKINMESH_TETGEN_LIBRARY} skinmesh_warnings)
+  PRIVATE CGAL::CGAL ${SKINMESH_TETGEN_LIBRARY} ${SKINMESH_GMSH_LIBRARY} skinmesh_warnings)

@@ -454,7 +454,7 @@ class QuietWarnings {
 
 }  // namespace
 
-RawMesh run_cgal(const Domain& domain, const VolumeParameters& params) {
+RawMesh run_cgal(const Domain& domain, const surface::RubResult&, const VolumeParameters& params) {
   std::vector<std::pair<std::string, double>> phases;
   auto start = std::chrono::steady_clock::now();
   auto phase_done = [&phases, &start](const char* name) {

@@ -52,6 +52,12 @@ double enclosed_volume(const std::vector<Vec3>& points,
   return six_volume / 6.0;
 }
 
+// Union-find over the body and complement components of the skin.
+int find_root(std::vector<int>& parent, int x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+
 }  // namespace
 
 double regular_tet_edge(double volume) { return std::cbrt(6.0 * std::sqrt(2.0) * volume); }
@@ -120,6 +126,45 @@ Domain build_domain(const surface::SurfaceMesh& surface, const VolumeParameters&
     domain.front_region.push_back(triangle_sides[k].front);
   }
   domain.outer_first = domain.triangles.size();
+
+  // Parts: body components and complement components, a dropped (filled) cavity shell joining
+  // its body to its cavity.
+  int bodies = 0, complements = 0;
+  for (const surface::Shell& shell : surface.shells) {
+    bodies = std::max(bodies, shell.body_component + 1);
+    complements = std::max(complements, shell.complement_component + 1);
+  }
+  complements = std::max(complements, 1);  // the bulk solvent is always there
+  std::vector<int> parent(static_cast<std::size_t>(bodies + complements));
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  for (const surface::Shell& shell : surface.shells) {
+    if (shell.body_component < 0 || shell.complement_component < 0) {
+      throw VolumeError("a surface shell has no body or complement component");
+    }
+    if (!surface_sides(shell, params.cavities).kept) {
+      parent[find_root(parent, shell.body_component)] = find_root(parent, bodies + shell.complement_component);
+    }
+  }
+  std::vector<int> part_of_root(parent.size(), -1);
+  auto part = [&](int node) {
+    int& id = part_of_root[find_root(parent, node)];
+    if (id < 0) {
+      id = static_cast<int>(domain.part_region.size());
+      domain.part_region.push_back(0);
+    }
+    return id;
+  };
+  for (std::size_t k = 0; k < domain.surface_triangle.size(); ++k) {
+    const int shell_index = surface.triangle_shell[domain.surface_triangle[k]];
+    const surface::Shell& shell = surface.shells[shell_index];
+    domain.triangle_shell.push_back(shell_index);
+    domain.back_part.push_back(part(shell.body_component));
+    domain.front_part.push_back(part(bodies + shell.complement_component));
+    domain.part_region[domain.back_part.back()] = domain.back_region[k];
+    domain.part_region[domain.front_part.back()] = domain.front_region[k];
+  }
+  const int solvent_part = part(bodies);  // complement component 0
+  domain.part_region[solvent_part] = kRegionSolvent;
 
   DomainInfo& info = domain.info;
   info.shape = params.outer_shape;
@@ -196,6 +241,9 @@ Domain build_domain(const surface::SurfaceMesh& surface, const VolumeParameters&
     domain.back_region.push_back(kRegionSolvent);
     domain.front_region.push_back(0);
     domain.surface_triangle.push_back(-1);
+    domain.triangle_shell.push_back(-1);
+    domain.back_part.push_back(solvent_part);
+    domain.front_part.push_back(-1);
   }
   info.outer_triangles = outer.triangles.size();
   info.volume = enclosed_volume(domain.points, domain.triangles, domain.outer_first, info.centre);

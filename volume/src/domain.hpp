@@ -32,6 +32,13 @@ struct Domain {
   std::vector<int> back_region;   // region behind each triangle (against its normal)
   std::vector<int> front_region;  // region in front of it; 0 outside the domain
   std::vector<int> surface_triangle;  // surface-mesh index of each kept triangle; -1 outer
+  // The open parts the triangles cut the domain into: each body component (with the cavities
+  // it fills), each kept cavity, the bulk solvent. Part behind and in front of each triangle
+  // (-1: outside the domain), the region of each part, and the kept shell of each triangle
+  // (-1: outer boundary). Backends that mesh volume by volume (gmsh) read them.
+  std::vector<int> back_part, front_part;
+  std::vector<int> part_region;
+  std::vector<int> triangle_shell;
   std::vector<RegionSeed> seeds;
   std::vector<double> point_size;  // target edge length at each point, A
   std::shared_ptr<const SizingField> sizing;  // target edge length anywhere

@@ -100,7 +100,10 @@ Json parameters_json(const VolumeParameters& p) {
               {"cgal_lloyd", p.cgal_lloyd},
               {"cgal_perturb", p.cgal_perturb},
               {"cgal_exude", p.cgal_exude},
-              {"cgal_optimizer_seconds", p.cgal_optimizer_seconds}};
+              {"cgal_optimizer_seconds", p.cgal_optimizer_seconds},
+              {"gmsh_optimize_threshold", p.gmsh_optimize_threshold},
+              {"gmsh_threads", p.gmsh_threads},
+              {"backend_log", p.backend_log}};
 }
 
 Json result_json(const VolumeResult& r) {

@@ -9,11 +9,11 @@
 #define TETLIBRARY
 #include <tetgen.h>
 
+#include <cstdio>
 #include <cstring>
 #include <regex>
 #include <stdexcept>
 #include <set>
-#include <sstream>
 #include <string>
 
 #include "backends.hpp"
@@ -22,9 +22,6 @@
 namespace skinmesh::volume::detail {
 
 namespace {
-
-// Lines of TetGen's log quoted in an error message.
-constexpr std::size_t kMaxLogLines = 12;
 
 std::string tetgen_switches(const VolumeParameters& params) {
   std::string switches = "pzQAm";
@@ -197,18 +194,6 @@ std::set<int> named_facets(const std::string& log, std::size_t n_triangles) {
   return facets;
 }
 
-std::string log_excerpt(const std::string& log) {
-  std::istringstream lines(log);
-  std::string line, excerpt;
-  std::size_t kept = 0;
-  while (std::getline(lines, line) && kept < kMaxLogLines) {
-    if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    excerpt += "\n  tetgen: " + line;
-    ++kept;
-  }
-  return excerpt;
-}
-
 std::string describe_triangle(const Domain& domain, int t) {
   if (domain.surface_triangle[t] >= 0) {
     return "surface triangle " + std::to_string(domain.surface_triangle[t]);
@@ -233,13 +218,13 @@ std::string describe_triangle(const Domain& domain, int t) {
       if (domain.surface_triangle[t] >= 0) offending.push_back(domain.surface_triangle[t]);
     }
   }
-  message += log_excerpt(outcome.log);
+  message += log_excerpt(outcome.log, "tetgen");
   throw VolumeError(message, offending);
 }
 
 }  // namespace
 
-RawMesh run_tetgen(const Domain& domain, const VolumeParameters& params) {
+RawMesh run_tetgen(const Domain& domain, const surface::RubResult&, const VolumeParameters& params) {
   const std::string switches = tetgen_switches(params);
   auto start = std::chrono::steady_clock::now();
   const SizingSamples samples = sizing_samples(domain);
@@ -247,6 +232,7 @@ RawMesh run_tetgen(const Domain& domain, const VolumeParameters& params) {
   start = std::chrono::steady_clock::now();
   const IsolatedOutcome outcome =
       run_isolated([&] { return tetrahedralize_packed(domain, samples, switches); });
+  if (params.backend_log) std::fputs(outcome.log.c_str(), stderr);
   if (!outcome.finished) report_failure(domain, outcome);
   RawMesh mesh = unpack(outcome.payload);
   mesh.phases = {{"sizing samples", sampling}, {"tetgen (background mesh and tetrahedralize)", seconds_since(start)}};

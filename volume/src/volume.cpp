@@ -34,10 +34,6 @@ std::string format_number(double value) {
 
 }  // namespace detail
 
-const char* stage_status() { return "tetgen and cgal backends"; }
-
-const char* to_string(Backend backend) { return backend == Backend::tetgen ? "tetgen" : "cgal"; }
-
 const char* to_string(CavityMode mode) {
   switch (mode) {
     case CavityMode::solvent: return "solvent";
@@ -62,6 +58,10 @@ void validate(const VolumeParameters& p) {
           "must be in [0, 10]");
   require(finite(p.cgal_optimizer_seconds) && p.cgal_optimizer_seconds >= 0.0,
           "cgal_optimizer_seconds", "must be >= 0");
+  require(finite(p.gmsh_optimize_threshold) && p.gmsh_optimize_threshold >= 0.0 &&
+              p.gmsh_optimize_threshold < 1.0,
+          "gmsh_optimize_threshold", "must be in [0, 1) (0 = no optimizer)");
+  require(p.gmsh_threads >= 1 && p.gmsh_threads <= 1024, "gmsh_threads", "must be in [1, 1024]");
   require(finite(p.tetgen_max_dihedral) && (p.tetgen_max_dihedral == 0.0 ||
                                             (p.tetgen_max_dihedral > 90.0 && p.tetgen_max_dihedral < 180.0)),
           "tetgen_max_dihedral", "must be in (90, 180) degrees, or 0 for TetGen's default");
@@ -77,8 +77,10 @@ void validate(const VolumeParameters& p) {
   }
 }
 
-VolumeResult mesh_volume(const surface::SurfaceMesh& surface, const VolumeParameters& params) {
+VolumeResult mesh_volume(const surface::RubResult& rub, const VolumeParameters& params) {
   validate(params);
+  backend_info(params.backend);  // throws for an id outside the table
+  const surface::SurfaceMesh& surface = rub.mesh;
   VolumeResult result;
   result.backend = params.backend;
 
@@ -88,8 +90,7 @@ VolumeResult mesh_volume(const surface::SurfaceMesh& surface, const VolumeParame
   result.seconds_domain = detail::seconds_since(start);
 
   start = std::chrono::steady_clock::now();
-  detail::RawMesh raw = params.backend == Backend::tetgen ? detail::run_tetgen(domain, params)
-                                                          : detail::run_cgal(domain, params);
+  detail::RawMesh raw = detail::run_backend(params.backend, domain, rub, params);
   result.seconds_backend = detail::seconds_since(start);
   result.backend_settings = raw.settings;
   result.warnings = raw.warnings;

@@ -4,9 +4,11 @@
 // The RUB surface mesh is kept exactly: every molecular-surface triangle is a face of the
 // tetrahedral mesh with a molecule tet behind it and a solvent (or cavity) tet in front of it,
 // and no point is added on the surface unless VolumeParameters::allow_surface_steiner is set.
-// Two backends mesh the same domain with the same quality targets: TetGen (constrained
-// Delaunay refinement of the surface plus the outer boundary) and CGAL Mesh_3 (Delaunay
-// refinement with the surface protected; see cgal_backend.cpp for how).
+// The backends (backends(): one table, see backend_table.cpp) mesh the same domain with the
+// same quality targets: TetGen (constrained Delaunay refinement of the surface plus the outer
+// boundary), CGAL Mesh_3 (Delaunay refinement with the surface protected; see
+// cgal_backend.cpp for how) and gmsh's HXT (Delaunay refinement and gmsh's optimizer inside
+// the kept surface). Each runs in a forked child process, so that its crash is an error.
 //
 // Markers and orientations follow ../shared/docs/mesh-conventions.md.
 #pragma once
@@ -24,9 +26,6 @@ namespace skinmesh::volume {
 
 using surface::Vec3;
 
-// Which stages this build carries, for `skinmesh --version`.
-const char* stage_status();
-
 // Region ids of tetrahedra and boundary ids of triangles (mesh-conventions.md).
 constexpr int kRegionMolecule = 1;
 constexpr int kRegionSolvent = 2;
@@ -35,7 +34,7 @@ constexpr int kBoundaryMolecularSurface = 1;
 constexpr int kBoundaryOuter = 2;
 constexpr int kBoundaryCavitySurface = 3;
 
-enum class Backend { tetgen, cgal };
+enum class Backend { tetgen, cgal, gmsh };
 // What buried cavities become: solvent (region 2, their surface marked 1), part of the
 // molecule (filled: the cavity surface is dropped from the domain), or their own region 3
 // (surface marked 3).
@@ -45,6 +44,23 @@ enum class OuterShape { sphere, box };
 const char* to_string(Backend backend);
 const char* to_string(CavityMode mode);
 const char* to_string(OuterShape shape);
+
+// One row of the backend table, in the order `compare` runs them.
+struct BackendInfo {
+  Backend id;
+  const char* name;          // as on the command line (--backend NAME)
+  // Meshes from the surface mesher's retained triangulation (RubResult::delaunay), so the
+  // RubResult handed to mesh_volume must carry it.
+  bool needs_triangulation;
+  const char* description;   // one line, for --help and reports
+};
+// Every backend once.
+const std::vector<BackendInfo>& backends();
+const BackendInfo& backend_info(Backend backend);
+// The backend of that name; throws std::invalid_argument listing the valid names.
+Backend backend_from_string(const std::string& name);
+// "tetgen, cgal, gmsh": the names in table order.
+std::string backend_names(const std::string& separator = ", ");
 
 // Every knob of the stage, with its default; the `volume` and `compare` commands mirror them.
 struct VolumeParameters {
@@ -58,7 +74,8 @@ struct VolumeParameters {
   // the surface's bounding box; for a box, per axis, the half-width plus the margin).
   double margin = 0.0;
 
-  // Quality targets, the same for both backends.
+  // Quality targets, the same for every backend (gmsh refines to the sizing only; its report
+  // checks the targets all the same).
   double radius_edge = 1.5;    // largest circumradius / shortest edge of a tet (>= 1)
   double min_dihedral = 15.0;  // smallest dihedral angle, degrees (0 = no target)
   double max_volume = 0.0;     // largest tet volume, A^3 (0 = no bound)
@@ -87,6 +104,19 @@ struct VolumeParameters {
   bool cgal_perturb = true;
   bool cgal_exude = true;
   double cgal_optimizer_seconds = 60.0;  // time limit of each optimizer (0 = none)
+
+  // gmsh (HXT, Mesh.Algorithm3D 10): its optimizer (Mesh.Optimize) reworks the tets whose
+  // quality (gmsh's gamma, inradius over circumradius scaled to 1 for the regular tet) is
+  // below this (Mesh.OptimizeThreshold, gmsh's default 0.3). Higher removes more small
+  // dihedral angles and takes much longer (2lzt: 0.5 takes about 14 times as long). 0 = no
+  // optimizer.
+  double gmsh_optimize_threshold = 0.3;
+  // gmsh: threads HXT and the optimizer use (General.NumThreads).
+  int gmsh_threads = 1;
+
+  // Print the backend's own log (TetGen's, gmsh's) on stderr after it ran; by default it is
+  // kept only to quote in error messages.
+  bool backend_log = false;
 };
 
 // Throws std::invalid_argument naming the field when a value is out of range.
@@ -218,10 +248,12 @@ class VolumeError : public std::runtime_error {
   std::vector<int> offending_;
 };
 
-// Meshes the domain around `surface` (a closed, oriented RUB mesh with its shells) with the
-// chosen backend, then checks and measures the result. Throws VolumeError when the backend
-// fails and std::invalid_argument on bad parameters.
-VolumeResult mesh_volume(const surface::SurfaceMesh& surface, const VolumeParameters& params = {});
+// Meshes the domain around `rub.mesh` (a closed, oriented RUB mesh with its shells) with the
+// chosen backend, then checks and measures the result. rub.delaunay (the mesher's retained
+// triangulation) is used only by backends that need it (BackendInfo::needs_triangulation).
+// Throws VolumeError when the backend fails (or crashes: it runs in a child process) and
+// std::invalid_argument on bad parameters.
+VolumeResult mesh_volume(const surface::RubResult& rub, const VolumeParameters& params = {});
 
 // The checks mesh_volume runs, usable on any mesh.
 TetQuality measure_tets(const VolumeMesh& mesh);
@@ -231,7 +263,9 @@ ConformityReport check_conformity(const VolumeMesh& mesh, const surface::Surface
 std::vector<TargetCheck> check_targets(const VolumeMesh& mesh, const TetQuality& quality,
                                        const VolumeParameters& params);
 
-// Benchmark: both backends on the same surface with the same targets.
+// Benchmark: every backend of the table (or those listed) on the same surface with the same
+// targets, one after the other; a backend that fails is reported in its run, the others still
+// run.
 struct BackendRun {
   Backend backend = Backend::tetgen;
   bool ok = false;
@@ -239,7 +273,7 @@ struct BackendRun {
   VolumeResult result;    // when ok
   double seconds = 0.0;   // wall time of mesh_volume
 };
-std::vector<BackendRun> compare_backends(const surface::SurfaceMesh& surface,
-                                         const VolumeParameters& params);
+std::vector<BackendRun> compare_backends(const surface::RubResult& rub, const VolumeParameters& params,
+                                         const std::vector<Backend>& which = {});
 
 }  // namespace skinmesh::volume
