@@ -3,8 +3,9 @@
 // With --mesh it times surface meshing instead: our RUB mesher next to CGAL's skin mesher
 // (marching tetrahedra plus 1 and 2 subdivision steps) and next to a plain Delaunay
 // triangulation of our own final samples, the floor for any Delaunay-based mesher. With --volume
-// it meshes the volume around each molecule's RUB surface with both backends (TetGen, CGAL
-// Mesh_3) at the same quality targets and compares size, time, memory and tet quality.
+// it meshes the volume around each molecule's RUB surface with every backend of the volume
+// stage's table (TetGen, CGAL Mesh_3, gmsh HXT, ...) at the same quality targets and compares
+// size, time, memory and tet quality.
 //
 // Each construction runs in a forked child process that reports its wall time and peak RSS
 // through a pipe and exits: peak memory is per process, so this is the only way to get a
@@ -1170,13 +1171,15 @@ int run_mesh_bench(const BenchOptions& options) {
 // Per molecule, the RUB surface is meshed once, here in the parent (SkinModel, topology,
 // rub_mesh; timed); then each backend meshes the domain around that surface in its own child,
 // one after the other (never at the same time), with the same VolumeParameters: the defaults,
-// only the backend differs. The volume stage runs TetGen in a grandchild of its own; its peak
-// memory is counted through RUSAGE_CHILDREN.
+// only the backend differs. The volume stage runs each backend in a grandchild of its own
+// (TetGen in one more); their peak memory is counted through RUSAGE_CHILDREN. The backends and
+// their order are the stage's table (skinmesh::volume::backends()).
 
 const std::vector<std::string> kDefaultVolumeMolecules = {"2lzt", "1a63", "actin-dimer"};
-constexpr skinmesh::volume::Backend kVolumeBackends[] = {skinmesh::volume::Backend::tetgen,
-                                                         skinmesh::volume::Backend::cgal};
-constexpr std::size_t kBackendCount = std::size(kVolumeBackends);
+
+skinmesh::volume::Backend volume_backend(std::size_t k) { return skinmesh::volume::backends()[k].id; }
+const char* volume_backend_name(std::size_t k) { return skinmesh::volume::backends()[k].name; }
+std::size_t volume_backend_count() { return skinmesh::volume::backends().size(); }
 
 // One TargetCheck, and one backend phase, in fixed-size form.
 struct VolumeTarget {
@@ -1218,7 +1221,7 @@ struct VolumeRow {
   std::string surface_error;  // or its surface could not be meshed
   double seconds_surface = 0;  // SkinModel + topology + rub_mesh, in the parent
   std::size_t surface_triangles = 0, surface_vertices = 0, shells = 0;
-  VolumeMeasurement runs[kBackendCount];  // parallel to kVolumeBackends
+  std::vector<VolumeMeasurement> runs = std::vector<VolumeMeasurement>(volume_backend_count());  // per backend
 };
 
 // Peak RSS of this process or of its largest finished child (TetGen's), MB.
@@ -1229,7 +1232,7 @@ double peak_memory_with_children_mb() {
   return std::max(skinmesh::apps::peak_memory_mb(), children);
 }
 
-void mesh_volume_child(const skinmesh::surface::SurfaceMesh& surface,
+void mesh_volume_child(const skinmesh::surface::RubResult& surface,
                        const skinmesh::volume::VolumeParameters& params, VolumeChildResult& result) {
   Stopwatch clock;
   const skinmesh::volume::VolumeResult v = skinmesh::volume::mesh_volume(surface, params);
@@ -1289,30 +1292,31 @@ void merge_volume(VolumeMeasurement& best, const VolumeMeasurement& next) {
   b.peak_mb = std::max(b.peak_mb, n.peak_mb);
 }
 
-// CGAL over TetGen of one figure; NaN unless both runs finished.
+// Backend k over the first backend of the table (TetGen, the default) of one figure; NaN
+// unless both runs finished.
 template <class Figure>
-double backend_ratio(const VolumeRow& row, Figure figure) {
-  const VolumeMeasurement &tetgen = row.runs[0], &cgal = row.runs[1];
-  if (tetgen.status != VolumeMeasurement::Status::ok || cgal.status != VolumeMeasurement::Status::ok) {
+double backend_ratio(const VolumeRow& row, std::size_t k, Figure figure) {
+  const VolumeMeasurement &first = row.runs[0], &other = row.runs[k];
+  if (first.status != VolumeMeasurement::Status::ok || other.status != VolumeMeasurement::Status::ok) {
     return std::numeric_limits<double>::quiet_NaN();
   }
-  return static_cast<double>(figure(cgal.result)) / std::max(static_cast<double>(figure(tetgen.result)), 1e-9);
+  return static_cast<double>(figure(other.result)) / std::max(static_cast<double>(figure(first.result)), 1e-9);
 }
-double tets_ratio(const VolumeRow& row) {
-  return backend_ratio(row, [](const VolumeChildResult& r) { return r.tets; });
+double tets_ratio(const VolumeRow& row, std::size_t k) {
+  return backend_ratio(row, k, [](const VolumeChildResult& r) { return r.tets; });
 }
-double backend_seconds_ratio(const VolumeRow& row) {
-  return backend_ratio(row, [](const VolumeChildResult& r) { return r.seconds_backend; });
+double backend_seconds_ratio(const VolumeRow& row, std::size_t k) {
+  return backend_ratio(row, k, [](const VolumeChildResult& r) { return r.seconds_backend; });
 }
-double total_seconds_ratio(const VolumeRow& row) {
-  return backend_ratio(row, [](const VolumeChildResult& r) { return r.seconds_total; });
+double total_seconds_ratio(const VolumeRow& row, std::size_t k) {
+  return backend_ratio(row, k, [](const VolumeChildResult& r) { return r.seconds_total; });
 }
 
 
 // Reads the molecule and meshes its surface in this process; false (with the row's error
 // set) when either fails.
 bool mesh_row_surface(const fs::path& path, const BenchOptions& options, Progress& progress, VolumeRow& row,
-                      skinmesh::surface::SurfaceMesh& surface) {
+                      skinmesh::surface::RubResult& surface) {
   skinmesh::io::Molecule molecule;
   if (!read_row_molecule(path, row, molecule)) return false;
   const Balls balls = balls_of(molecule);
@@ -1322,25 +1326,24 @@ bool mesh_row_surface(const fs::path& path, const BenchOptions& options, Progres
     const skinmesh::surface::SkinModel model(balls.centres, balls.atom_radii,
                                              skinmesh::surface::SkinParameters{options.probe, options.shrink});
     const skinmesh::surface::SkinTopology topology = skinmesh::surface::compute_topology(model);
-    skinmesh::surface::RubResult mesh = skinmesh::surface::rub_mesh(model, topology, options.rub);
+    surface = skinmesh::surface::rub_mesh(model, topology, options.rub);
     row.seconds_surface = clock.seconds();
-    surface = std::move(mesh.mesh);
   } catch (const std::exception& e) {
     row.surface_error = e.what();
   }
   progress.end();
-  // The model and the sample Delaunay triangulation are gone: give their pages back, so the
-  // children do not start with them counted in their resident set.
+  // The model is gone: give its pages back, so the children do not start with them counted
+  // in their resident set. The retained triangulation stays, for the backends that use it.
   malloc_trim(0);
-  row.surface_triangles = surface.triangles.size();
-  row.surface_vertices = surface.vertices.size();
-  row.shells = surface.shells.size();
+  row.surface_triangles = surface.mesh.triangles.size();
+  row.surface_vertices = surface.mesh.vertices.size();
+  row.shells = surface.mesh.shells.size();
   return row.surface_error.empty();
 }
 
-void measure_volume_backend(const skinmesh::surface::SurfaceMesh& surface, std::size_t k,
+void measure_volume_backend(const skinmesh::surface::RubResult& surface, std::size_t k,
                             const BenchOptions& options, Progress& progress, VolumeRow& row) {
-  const skinmesh::volume::Backend backend = kVolumeBackends[k];
+  const skinmesh::volume::Backend backend = volume_backend(k);
   const bool cgal = backend == skinmesh::volume::Backend::cgal;
   VolumeMeasurement& m = row.runs[k];
   if (cgal && options.skip_cgal) {
@@ -1357,8 +1360,8 @@ void measure_volume_backend(const skinmesh::surface::SurfaceMesh& surface, std::
   const ChildWork<VolumeChildResult> work = [&](VolumeChildResult& r, const Checkpoint&) {
     mesh_volume_child(surface, params, r);
   };
-  // The time limit only for CGAL: a TetGen child stopped by SIGALRM would leave TetGen's own
-  // process running.
+  // The time limit only for CGAL (--cgal-timeout); the backend's own process dies with the
+  // child stopped by it (isolated_call.cpp).
   const ChildLimits limits{cgal ? options.cgal_timeout : 0U, options.memory_limit_mb};
   m = run_repeated(work, options.repeat, limits, merge_volume);
   progress.end();
@@ -1420,7 +1423,7 @@ void print_volume_run(const VolumeRow& row, std::size_t k) {
   }
   std::printf("%-12s %6zu %8.2f %7zu | %-7s %9s %8s %10s %8s %6s | %6s %6s %6s %6s %6s %6s %6s | %5s | %s\n",
               row.name.c_str(), row.atoms, row.seconds_surface, row.surface_triangles,
-              skinmesh::volume::to_string(kVolumeBackends[k]), c[0].c_str(), c[1].c_str(), c[2].c_str(),
+              volume_backend_name(k), c[0].c_str(), c[1].c_str(), c[2].c_str(),
               c[3].c_str(), c[4].c_str(), c[5].c_str(), c[6].c_str(), c[7].c_str(), c[8].c_str(), c[9].c_str(),
               c[10].c_str(), c[11].c_str(), c[12].c_str(), notes.c_str());
   std::fflush(stdout);
@@ -1429,9 +1432,12 @@ void print_volume_run(const VolumeRow& row, std::size_t k) {
 std::string ratio_text(double value, int digits) { return std::isnan(value) ? "-" : decimal(value, digits); }
 
 void print_volume_ratios(const VolumeRow& row) {
-  std::printf("%-12s CGAL/TetGen: tets %s, backend time %s, total time %s\n", row.name.c_str(),
-              ratio_text(tets_ratio(row), 2).c_str(), ratio_text(backend_seconds_ratio(row), 1).c_str(),
-              ratio_text(total_seconds_ratio(row), 1).c_str());
+  for (std::size_t k = 1; k < volume_backend_count(); ++k) {
+    std::printf("%-12s %s/%s: tets %s, backend time %s, total time %s\n", row.name.c_str(), volume_backend_name(k),
+                volume_backend_name(0), ratio_text(tets_ratio(row, k), 2).c_str(),
+                ratio_text(backend_seconds_ratio(row, k), 1).c_str(),
+                ratio_text(total_seconds_ratio(row, k), 1).c_str());
+  }
   std::fflush(stdout);
 }
 
@@ -1446,8 +1452,8 @@ VolumeChecks check_volume(const std::vector<VolumeRow>& rows) {
   std::size_t runs = 0, exact = 0, met = 0;
   std::string not_exact, missed, missing;
   for (const VolumeRow& row : rows) {
-    for (std::size_t k = 0; k < kBackendCount; ++k) {
-      const std::string name = row.name + "/" + skinmesh::volume::to_string(kVolumeBackends[k]);
+    for (std::size_t k = 0; k < volume_backend_count(); ++k) {
+      const std::string name = row.name + "/" + volume_backend_name(k);
       const VolumeMeasurement& m = row.runs[k];
       if (m.status != VolumeMeasurement::Status::ok) {
         missing += " " + name;
@@ -1484,15 +1490,15 @@ VolumeChecks check_volume(const std::vector<VolumeRow>& rows) {
 
 void print_volume_checks(const VolumeChecks& checks, const std::vector<VolumeRow>& rows) {
   std::printf("\nchecks (volume stage; there is no speed goal for it):\n");
-  std::printf("  molecular surface kept exactly by both backends on every molecule: %s -- %s\n",
+  std::printf("  molecular surface kept exactly by every backend on every molecule: %s -- %s\n",
               verdict(checks.exact), checks.exact.detail.c_str());
-  std::printf("  quality targets met by both backends on every molecule: %s -- %s\n", verdict(checks.targets),
+  std::printf("  quality targets met by every backend on every molecule: %s -- %s\n", verdict(checks.targets),
               checks.targets.detail.c_str());
   // The settings each backend used, from its first finished run (the same on every molecule).
-  for (std::size_t k = 0; k < kBackendCount; ++k) {
+  for (std::size_t k = 0; k < volume_backend_count(); ++k) {
     for (const VolumeRow& row : rows) {
       if (row.runs[k].status != VolumeMeasurement::Status::ok) continue;
-      std::printf("%s settings: %s\n", skinmesh::volume::to_string(kVolumeBackends[k]), row.runs[k].result.settings);
+      std::printf("%s settings: %s\n", volume_backend_name(k), row.runs[k].result.settings);
       break;
     }
   }
@@ -1560,12 +1566,15 @@ Json volume_row_json(const VolumeRow& row) {
     j["surface"]["error"] = row.surface_error;
     return j;
   }
-  for (std::size_t k = 0; k < kBackendCount; ++k) {
-    j[skinmesh::volume::to_string(kVolumeBackends[k])] = volume_run_json(row.runs[k]);
+  for (std::size_t k = 0; k < volume_backend_count(); ++k) {
+    j[volume_backend_name(k)] = volume_run_json(row.runs[k]);
   }
-  j["cgal_over_tetgen"] = Json{{"tets", nullable(tets_ratio(row))},
-                               {"seconds_backend", nullable(backend_seconds_ratio(row))},
-                               {"seconds_total", nullable(total_seconds_ratio(row))}};
+  for (std::size_t k = 1; k < volume_backend_count(); ++k) {
+    j[std::string(volume_backend_name(k)) + "_over_" + volume_backend_name(0)] =
+        Json{{"tets", nullable(tets_ratio(row, k))},
+             {"seconds_backend", nullable(backend_seconds_ratio(row, k))},
+             {"seconds_total", nullable(total_seconds_ratio(row, k))}};
+  }
   return j;
 }
 
@@ -1574,7 +1583,7 @@ void write_volume_json_report(const BenchOptions& options, const std::vector<Vol
   Json table = Json::array();
   for (const VolumeRow& row : rows) table.push_back(volume_row_json(row));
   Json volume_params = skinmesh::volume::parameters_json(skinmesh::volume::VolumeParameters{});
-  volume_params.erase("backend");  // both, one after the other
+  volume_params.erase("backend");  // every backend, one after the other
   const VolumeChecks checks = check_volume(rows);
   Json bench_options = meshing_options_json(options);
   bench_options["volume_parameters"] = volume_params;
@@ -1597,10 +1606,10 @@ int run_volume_bench(const BenchOptions& options) {
               "repeat %d (fastest kept); the surface "
               "is meshed once in this process (surf = SkinModel + topology + rub_mesh), then each backend in its own "
               "process, one after the other\n"
-              "same targets for both backends (VolumeParameters defaults): radius-edge %g, min dihedral %g deg, "
+              "same targets for every backend (VolumeParameters defaults): radius-edge %g, min dihedral %g deg, "
               "grading %g, cavities %s, outer boundary %s\n"
               "backend = the backend's own step, total = mesh_volume() (domain + backend + checks); MB = peak RSS of "
-              "the backend's process (or of TetGen's own child), the parent's pages at fork included;\n"
+              "the backend's processes (the volume stage runs each backend in a child), the parent's pages at fork included;\n"
               "min/max = smallest/largest dihedral angle (deg), RE = largest radius-edge ratio, <5 <10 <15 >165 = "
               "tets with a dihedral angle below/above that (deg); exact = molecular surface kept exactly\n\n",
               kProgram, SKINMESH_VERSION, options.probe, options.shrink, options.rub.epsilon, options.rub.gamma,
@@ -1611,7 +1620,7 @@ int run_volume_bench(const BenchOptions& options) {
   for (const fs::path& path : paths) {
     rows.emplace_back();
     VolumeRow& row = rows.back();
-    skinmesh::surface::SurfaceMesh surface;
+    skinmesh::surface::RubResult surface;
     if (!mesh_row_surface(path, options, progress, row, surface)) {
       std::printf("%-12s %s: %s\n", row.name.c_str(), row.read_error.empty() ? "surface failed" : "cannot read",
                   row.read_error.empty() ? row.surface_error.c_str() : row.read_error.c_str());
@@ -1619,7 +1628,7 @@ int run_volume_bench(const BenchOptions& options) {
       write_volume_json_report(options, rows);
       continue;
     }
-    for (std::size_t k = 0; k < kBackendCount; ++k) {
+    for (std::size_t k = 0; k < volume_backend_count(); ++k) {
       measure_volume_backend(surface, k, options, progress, row);
       print_volume_run(row, k);
       write_volume_json_report(options, rows);  // a stopped run still leaves its figures
@@ -1673,7 +1682,8 @@ void add_bench_options(CLI::App& app, BenchOptions& options) {
                             "Surface-meshing table instead: our RUB mesher vs CGAL's skin mesher (1 and 2 "
                             "subdivisions) vs a plain Delaunay triangulation of our samples");
   auto* volume = app.add_flag("--volume", options.volume,
-                              "Volume-backend table instead: TetGen vs CGAL Mesh_3 around the RUB surface, at "
+                              "Volume-backend table instead: every volume backend (" +
+                                  skinmesh::volume::backend_names() + ") around the RUB surface, at "
                               "the same (default) quality targets");
   mesh->excludes(volume);
   skinmesh::apps::add_mesher_options(app, options.rub);  // --mesh, --volume

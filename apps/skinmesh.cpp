@@ -785,7 +785,7 @@ void add_surface_command(CLI::App& app, Runner& selected) {
 
 std::string version_text() {
   return std::string(kProgram) + " " + SKINMESH_VERSION +
-         " (volume stage: " + skinmesh::volume::stage_status() + ")";
+         " (volume backends: " + skinmesh::volume::backend_names() + ")";
 }
 
 void print_error(const std::string& message) {

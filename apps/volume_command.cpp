@@ -156,7 +156,7 @@ int run_volume(const VolumeOptions& options) {
   // A backend's refusal names the molecule it came from (the triangles are in the message).
   const volume::VolumeResult result = [&] {
     try {
-      return volume::mesh_volume(stage.rub.mesh, o.volume);
+      return volume::mesh_volume(stage.rub, o.volume);
     } catch (const volume::VolumeError& e) {
       throw volume::VolumeError(o.input.path + ": volume mesh failed: " + e.what(), e.offending_triangles());
     }
@@ -255,20 +255,20 @@ int run_compare(const CompareOptions& options) {
   if (!o.report_path.empty()) check_output_folder(o.report_path);
   Progress progress(kProgram, o.quiet);
   const SurfaceStage stage = make_surface(o, progress);
-  progress.begin("meshing the volume with both backends");
-  const std::vector<volume::BackendRun> runs = volume::compare_backends(stage.rub.mesh, o.volume);
+  progress.begin("meshing the volume with " + volume::backend_names());
+  const std::vector<volume::BackendRun> runs = volume::compare_backends(stage.rub, o.volume);
   progress.end();
 
   const std::string svg = !options.svg_path.empty()
                               ? options.svg_path
                               : std::filesystem::path(o.input.path).stem().string() + ".dihedral.svg";
   std::vector<io::HistogramSeries> series;
-  const char* colours[] = {"#1f77b4", "#d62728"};
+  const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
   for (std::size_t i = 0; i < runs.size(); ++i) {
     if (!runs[i].ok) continue;
     series.push_back({std::string(volume::to_string(runs[i].backend)) + " (" +
                           std::to_string(runs[i].result.quality.tets) + " tets)",
-                      colours[i % 2], coarser(runs[i].result.quality.dihedral_histogram.counts)});
+                      colours[i % std::size(colours)], coarser(runs[i].result.quality.dihedral_histogram.counts)});
   }
   if (!series.empty()) {
     io::write_histogram_svg(svg, "Dihedral angles: " + std::filesystem::path(o.input.path).filename().string(),
@@ -340,7 +340,7 @@ void add_common_options(CLI::App& command, CommonOptions& o) {
       ->capture_default_str();
   command.add_flag("--allow-surface-steiner", v.allow_surface_steiner,
                    "Let TetGen split molecular-surface triangles (the surface is then no longer the "
-                   "RUB mesh itself; the cgal backend always keeps it)");
+                   "RUB mesh itself; the cgal and gmsh backends always keep it)");
   command
       .add_option("--tetgen-max-dihedral", v.tetgen_max_dihedral,
                   "TetGen: its optimizer (flips, smoothing) works on tets with a dihedral angle above "
@@ -358,6 +358,17 @@ void add_common_options(CLI::App& command, CommonOptions& o) {
                      "CGAL: time limit of each optimizer, s (0 = none)")
       ->check(non_negative())
       ->capture_default_str();
+  command
+      .add_option("--gmsh-optimize-threshold", v.gmsh_optimize_threshold,
+                  "gmsh: its optimizer reworks tets of quality (gamma) below this (Mesh.OptimizeThreshold; "
+                  "0 = no optimizer). Higher removes more slivers and takes much longer")
+      ->check(number_check([](double x) { return x >= 0.0 && x < 1.0; }, "[0,1)", "must be in [0, 1)"))
+      ->capture_default_str();
+  command.add_option("--gmsh-threads", v.gmsh_threads, "gmsh: threads for HXT and its optimizer (General.NumThreads)")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  command.add_flag("--backend-log", v.backend_log,
+                   "Print the backend's own messages (TetGen, gmsh) on stderr after it ran");
   command.add_option("--report", o.report_path, "Also write the report as JSON to this file");
   command.add_flag("--json", o.json, "Print the report as one JSON object on stdout instead of text");
   command.add_flag("-q,--quiet", o.quiet, "No progress lines and no reader warnings on stderr (errors still show)");
@@ -365,7 +376,7 @@ void add_common_options(CLI::App& command, CommonOptions& o) {
 
 // Ranges that depend on two options, checked by the stage's own validators.
 void check_common(CommonOptions& o) {
-  o.volume.backend = o.backend == "cgal" ? Backend::cgal : Backend::tetgen;
+  o.volume.backend = volume::backend_from_string(o.backend);  // checked by backend_choice()
   o.volume.cavities = o.cavities == "solvent"    ? CavityMode::solvent
                       : o.cavities == "molecule" ? CavityMode::molecule
                                                  : CavityMode::separate;
@@ -376,6 +387,30 @@ void check_common(CommonOptions& o) {
   } catch (const std::invalid_argument& e) {
     throw CLI::ValidationError(e.what());
   }
+}
+
+// --backend NAME: one of the backend table's names; anything else is a command-line error
+// that lists them (never a fallback to another backend).
+CLI::Validator backend_choice() {
+  return CLI::Validator(
+      [](std::string& name) -> std::string {
+        try {
+          volume::backend_from_string(name);
+          return {};
+        } catch (const std::invalid_argument& e) {
+          return e.what();
+        }
+      },
+      "{" + volume::backend_names("|") + "}");
+}
+
+// The backends' one-line descriptions, for --help.
+std::string backend_help() {
+  std::string text = "Mesher:";
+  for (const volume::BackendInfo& info : volume::backends()) {
+    text += std::string("\n  ") + info.name + ": " + info.description;
+  }
+  return text;
 }
 
 CLI::Validator volume_mesh_extension() {
@@ -402,8 +437,8 @@ void add_volume_command(CLI::App& app, std::function<int()>& selected) {
   command->add_option("-o,--output", options->outputs, "Volume mesh file(s); the extension picks the format")
       ->required()
       ->check(volume_mesh_extension());
-  command->add_option("--backend", options->common.backend, "Mesher: tetgen or cgal (CGAL Mesh_3)")
-      ->check(CLI::IsMember({"tetgen", "cgal"}))
+  command->add_option("--backend", options->common.backend, backend_help())
+      ->check(backend_choice())
       ->capture_default_str();
   add_common_options(*command, options->common);
   command->callback([options, &selected] {
@@ -415,9 +450,10 @@ void add_volume_command(CLI::App& app, std::function<int()>& selected) {
 void add_compare_command(CLI::App& app, std::function<int()>& selected) {
   CLI::App* command = app.add_subcommand(
       "compare",
-      "Mesh a molecule's volume with both backends (tetgen, cgal) at the same targets and print "
-      "them side by side: tets, vertices, time, dihedral angles, radius-edge, bad tets, region "
-      "volumes; writes a dihedral-angle histogram of both as SVG");
+      "Mesh a molecule's volume with every backend (" + volume::backend_names() +
+          ") at the same targets, each in its own process, and print them side by side: tets, "
+          "vertices, time, dihedral angles, radius-edge, bad tets, region volumes; writes a "
+          "dihedral-angle histogram of all of them as SVG");
   command->footer("Example: skinmesh compare 2lzt.pqr --svg 2lzt-dihedral.svg --report compare.json");
   auto options = std::make_shared<CompareOptions>();
   command->add_option("--svg", options->svg_path,

@@ -13,8 +13,8 @@ namespace skinmesh::apps {
 // volume mesh, the mesh files, and the report.
 void add_volume_command(CLI::App& app, std::function<int()>& selected);
 
-// skinmesh compare MOLECULE: both backends at the same targets, one table side by side and a
-// dihedral-angle histogram (SVG) of both.
+// skinmesh compare MOLECULE: every backend of the table at the same targets, one table side by
+// side and a dihedral-angle histogram (SVG) of all of them.
 void add_compare_command(CLI::App& app, std::function<int()>& selected);
 
 }  // namespace skinmesh::apps

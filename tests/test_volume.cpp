@@ -45,6 +45,7 @@
 
 namespace sv = skinmesh::volume;
 namespace fs = std::filesystem;
+using skinmesh::surface::RubResult;
 using skinmesh::surface::SurfaceMesh;
 using skinmesh::surface::Vec3;
 
@@ -53,30 +54,31 @@ namespace {
 const std::string kMoleculeDir = std::string(SKINMESH_SHARED_DIR) + "/data/molecules/";
 constexpr double kPi = 3.14159265358979323846;
 
-SurfaceMesh mesh_atoms(const std::vector<Vec3>& centres, const std::vector<double>& radii, double probe) {
+// The surface mesher's whole result (mesh and retained triangulation), as mesh_volume takes it.
+RubResult mesh_atoms(const std::vector<Vec3>& centres, const std::vector<double>& radii, double probe) {
   skinmesh::surface::SkinParameters skin_params;
   skin_params.probe = probe;
   const skinmesh::surface::SkinModel skin(centres, radii, skin_params);
   const auto topology = skinmesh::surface::compute_topology(skin);
-  return skinmesh::surface::rub_mesh(skin, topology).mesh;
+  return skinmesh::surface::rub_mesh(skin, topology);
 }
 
 // Surface meshes are expensive; each molecule is meshed once per test program.
-const SurfaceMesh& surface_of(const std::string& file, double probe = 1.4) {
-  static std::map<std::pair<std::string, double>, std::unique_ptr<SurfaceMesh>> cache;
+const RubResult& rub_of(const std::string& file, double probe = 1.4) {
+  static std::map<std::pair<std::string, double>, std::unique_ptr<RubResult>> cache;
   auto& slot = cache[{file, probe}];
   if (!slot) {
     const auto molecule = skinmesh::io::read_molecule(kMoleculeDir + file);
     std::vector<Vec3> centres;
     for (const auto& p : molecule.positions) centres.emplace_back(p[0], p[1], p[2]);
-    slot = std::make_unique<SurfaceMesh>(mesh_atoms(centres, molecule.radii, probe));
+    slot = std::make_unique<RubResult>(mesh_atoms(centres, molecule.radii, probe));
   }
   return *slot;
 }
 
 // A hollow ball of atoms: its skin has an outer shell and one cavity shell.
-const SurfaceMesh& hollow_surface() {
-  static const SurfaceMesh surface = [] {
+const RubResult& hollow_rub() {
+  static const RubResult surface = [] {
     std::vector<Vec3> centres;
     std::vector<double> radii;
     const double golden = kPi * (3.0 - std::sqrt(5.0));
@@ -290,13 +292,21 @@ sv::VolumeParameters quick(sv::Backend backend) {
   return p;
 }
 
+// Every backend of the table.
+std::vector<sv::Backend> all_backends() {
+  std::vector<sv::Backend> ids;
+  for (const sv::BackendInfo& info : sv::backends()) ids.push_back(info.id);
+  return ids;
+}
+
 class BothBackends : public ::testing::TestWithParam<sv::Backend> {};
 
 TEST_P(BothBackends, BornIonVolumes) {
   // One atom of radius 3 A with probe 0: the skin is the sphere of radius 3.
-  const SurfaceMesh& surface = surface_of("born-ion.pqr", 0.0);
+  const RubResult& rub = rub_of("born-ion.pqr", 0.0);
+  const SurfaceMesh& surface = rub.mesh;
   const sv::VolumeParameters p = with_backend(GetParam());
-  const sv::VolumeResult r = sv::mesh_volume(surface, p);
+  const sv::VolumeResult r = sv::mesh_volume(rub, p);
   print_figures("born-ion", r);
   check_mesh(surface, r, p);
   const double sphere = 4.0 / 3.0 * kPi * 27.0;
@@ -310,7 +320,8 @@ TEST_P(BothBackends, BornIonVolumes) {
 }
 
 TEST_P(BothBackends, CavityModes) {
-  const SurfaceMesh& surface = hollow_surface();
+  const RubResult& rub = hollow_rub();
+  const SurfaceMesh& surface = rub.mesh;
   ASSERT_EQ(surface.shells.size(), 2u);
   const double body = enclosed_volume(surface, true, true);     // outer minus cavity
   const double cavity = -enclosed_volume(surface, false, true);  // cavity shells are inward
@@ -319,7 +330,7 @@ TEST_P(BothBackends, CavityModes) {
     SCOPED_TRACE(sv::to_string(mode));
     sv::VolumeParameters p = quick(GetParam());
     p.cavities = mode;
-    const sv::VolumeResult r = sv::mesh_volume(surface, p);
+    const sv::VolumeResult r = sv::mesh_volume(rub, p);
     print_figures(std::string("hollow ball, cavities ") + sv::to_string(mode), r);
     check_mesh(surface, r, p);
     const auto& v = r.quality.region_volume;
@@ -344,11 +355,22 @@ TEST_P(BothBackends, CavityModes) {
 }
 
 TEST_P(BothBackends, BoxAndMargin) {
-  const SurfaceMesh& surface = surface_of("gly.pqr");
+  // gmsh 4.8's HXT has to recover the box's facets (its squares' corners are co-circular, so
+  // the Delaunay tetrahedralization may take the other diagonal) and crashes doing so; the
+  // stage turns that into a VolumeError (checked here), and the box stays unavailable to gmsh.
+  if (GetParam() == sv::Backend::gmsh) {
+    sv::VolumeParameters p = quick(GetParam());
+    p.outer_shape = sv::OuterShape::box;
+    p.margin = 8.0;
+    EXPECT_THROW(sv::mesh_volume(rub_of("gly.pqr"), p), sv::VolumeError);
+    GTEST_SKIP() << "gmsh 4.8 HXT crashes recovering the box's facets";
+  }
+  const RubResult& rub = rub_of("gly.pqr");
+  const SurfaceMesh& surface = rub.mesh;
   sv::VolumeParameters p = quick(GetParam());
   p.outer_shape = sv::OuterShape::box;
   p.margin = 8.0;
-  const sv::VolumeResult r = sv::mesh_volume(surface, p);
+  const sv::VolumeResult r = sv::mesh_volume(rub, p);
   print_figures("gly in a box", r);
   check_mesh(surface, r, p);
   const Vec3 size = r.domain.box_max - r.domain.box_min;
@@ -358,9 +380,9 @@ TEST_P(BothBackends, BoxAndMargin) {
 
 TEST_P(BothBackends, Grading) {
   // Tets far from the molecule are much larger than those at its surface.
-  const SurfaceMesh& surface = surface_of("gly.pqr");
+  const RubResult& rub = rub_of("gly.pqr");
   const sv::VolumeParameters p = quick(GetParam());
-  const sv::VolumeResult r = sv::mesh_volume(surface, p);
+  const sv::VolumeResult r = sv::mesh_volume(rub, p);
   double near_sum = 0.0, far_sum = 0.0;
   std::size_t near_count = 0, far_count = 0;
   for (std::size_t t = 0; t < r.mesh.tets.size(); ++t) {
@@ -380,7 +402,7 @@ TEST_P(BothBackends, Grading) {
   EXPECT_GT(far_sum / far_count, 20.0 * near_sum / near_count);
 }
 
-INSTANTIATE_TEST_SUITE_P(Volume, BothBackends, ::testing::Values(sv::Backend::tetgen, sv::Backend::cgal),
+INSTANTIATE_TEST_SUITE_P(Volume, BothBackends, ::testing::ValuesIn(all_backends()),
                          [](const auto& test_info) { return std::string(sv::to_string(test_info.param)); });
 
 // Both backends on the project's molecules at the default targets.
@@ -388,9 +410,10 @@ class Molecules : public ::testing::TestWithParam<std::tuple<std::string, sv::Ba
 
 TEST_P(Molecules, ExactSurfaceAndHonestReport) {
   const auto& [file, backend] = GetParam();
-  const SurfaceMesh& surface = surface_of(file);
+  const RubResult& rub = rub_of(file);
+  const SurfaceMesh& surface = rub.mesh;
   const sv::VolumeParameters p = with_backend(backend);
-  const sv::VolumeResult r = sv::mesh_volume(surface, p);
+  const sv::VolumeResult r = sv::mesh_volume(rub, p);
   print_figures(file, r);
   check_mesh(surface, r, p);
 }
@@ -398,7 +421,7 @@ TEST_P(Molecules, ExactSurfaceAndHonestReport) {
 INSTANTIATE_TEST_SUITE_P(
     Volume, Molecules,
     ::testing::Combine(::testing::Values("gly.pqr", "membrane-helix.pqr", "1hpv.pdb", "2lzt.pqr"),
-                       ::testing::Values(sv::Backend::tetgen, sv::Backend::cgal)),
+                       ::testing::ValuesIn(all_backends())),
     [](const auto& test_info) {
       std::string name = std::get<0>(test_info.param);
       name = name.substr(0, name.find('.'));
@@ -406,9 +429,10 @@ INSTANTIATE_TEST_SUITE_P(
       return name + "_" + sv::to_string(std::get<1>(test_info.param));
     });
 
-TEST(VolumeTetgen, SelfIntersectingSurfaceIsReportedNotCrashed) {
-  // Two copies of the born-ion sphere overlapping: every triangle of one crosses the other.
-  SurfaceMesh surface = surface_of("born-ion.pqr", 0.0);
+// Two copies of the born-ion sphere overlapping: every triangle of one crosses the other.
+RubResult overlapping_spheres() {
+  RubResult rub = rub_of("born-ion.pqr", 0.0);
+  SurfaceMesh& surface = rub.mesh;
   const int n = static_cast<int>(surface.vertices.size());
   const std::size_t triangles = surface.triangles.size();
   for (int v = 0; v < n; ++v) {
@@ -423,8 +447,14 @@ TEST(VolumeTetgen, SelfIntersectingSurfaceIsReportedNotCrashed) {
     surface.triangle_shell.push_back(1);
   }
   surface.shells.push_back(surface.shells[0]);
+  return rub;
+}
+
+TEST(VolumeTetgen, SelfIntersectingSurfaceIsReportedNotCrashed) {
+  const RubResult rub = overlapping_spheres();
+  const SurfaceMesh& surface = rub.mesh;
   try {
-    sv::mesh_volume(surface, with_backend(sv::Backend::tetgen));
+    sv::mesh_volume(rub, with_backend(sv::Backend::tetgen));
     FAIL() << "a self-intersecting surface was meshed";
   } catch (const sv::VolumeError& e) {
     std::cout << "[volume] self-intersecting surface: " << e.what() << "\n";
@@ -437,12 +467,61 @@ TEST(VolumeTetgen, SelfIntersectingSurfaceIsReportedNotCrashed) {
   }
 }
 
+TEST(VolumeGmsh, SelfIntersectingSurfaceIsReportedNotCrashed) {
+  const RubResult rub = overlapping_spheres();
+  try {
+    sv::mesh_volume(rub, with_backend(sv::Backend::gmsh));
+    FAIL() << "a self-intersecting surface was meshed";
+  } catch (const sv::VolumeError& e) {
+    std::cout << "[volume] self-intersecting surface, gmsh: " << e.what() << "\n";
+    EXPECT_NE(std::string(e.what()).find("gmsh"), std::string::npos);
+    // gmsh crashes on it; the stage names the intersecting triangles.
+    EXPECT_FALSE(e.offending_triangles().empty());
+    for (int t : e.offending_triangles()) {
+      EXPECT_GE(t, 0);
+      EXPECT_LT(static_cast<std::size_t>(t), rub.mesh.triangles.size());
+    }
+  }
+}
+
+TEST(VolumeBackends, TableListsEachBackendOnceByName) {
+  const std::vector<sv::BackendInfo>& table = sv::backends();
+  ASSERT_GE(table.size(), 3u);
+  std::set<std::string> names;
+  std::set<int> ids;
+  for (const sv::BackendInfo& info : table) {
+    SCOPED_TRACE(info.name);
+    EXPECT_TRUE(names.insert(info.name).second) << "name twice";
+    EXPECT_TRUE(ids.insert(static_cast<int>(info.id)).second) << "id twice";
+    EXPECT_STREQ(sv::to_string(info.id), info.name);
+    EXPECT_EQ(sv::backend_from_string(info.name), info.id);
+    EXPECT_EQ(&sv::backend_info(info.id), &info);
+    EXPECT_GT(std::string(info.description).size(), 10u);
+  }
+  for (const char* name : {"tetgen", "cgal", "gmsh"}) EXPECT_EQ(names.count(name), 1u) << name;
+  EXPECT_EQ(sv::backend_names().rfind("tetgen, cgal, gmsh", 0), 0u) << sv::backend_names();
+  EXPECT_EQ(sv::VolumeParameters{}.backend, sv::Backend::tetgen);
+}
+
+TEST(VolumeBackends, UnknownNameIsRejectedWithTheValidNames) {
+  for (const char* name : {"TetGen", "hxt", "", "tetgen "}) {
+    try {
+      sv::backend_from_string(name);
+      ADD_FAILURE() << "accepted '" << name << "'";
+    } catch (const std::invalid_argument& e) {
+      const std::string message = e.what();
+      EXPECT_NE(message.find(std::string("'") + name + "'"), std::string::npos) << message;
+      for (const sv::BackendInfo& info : sv::backends()) EXPECT_NE(message.find(info.name), std::string::npos);
+    }
+  }
+}
+
 TEST(VolumeParameters, Validation) {
-  const SurfaceMesh& surface = surface_of("born-ion.pqr", 0.0);
+  const RubResult& rub = rub_of("born-ion.pqr", 0.0);
   auto rejects = [&](auto change) {
     sv::VolumeParameters p;
     change(p);
-    EXPECT_THROW(sv::mesh_volume(surface, p), std::invalid_argument);
+    EXPECT_THROW(sv::mesh_volume(rub, p), std::invalid_argument);
   };
   rejects([](sv::VolumeParameters& p) { p.radius_edge = 0.9; });
   rejects([](sv::VolumeParameters& p) { p.min_dihedral = -1.0; });
@@ -453,13 +532,17 @@ TEST(VolumeParameters, Validation) {
   rejects([](sv::VolumeParameters& p) { p.tetgen_switches = "r"; });
   rejects([](sv::VolumeParameters& p) { p.tetgen_switches = "o2"; });
   rejects([](sv::VolumeParameters& p) { p.tetgen_max_dihedral = 60.0; });
+  rejects([](sv::VolumeParameters& p) { p.gmsh_optimize_threshold = 1.0; });
+  rejects([](sv::VolumeParameters& p) { p.gmsh_optimize_threshold = -0.1; });
+  rejects([](sv::VolumeParameters& p) { p.gmsh_threads = 0; });
 }
 
 TEST(VolumeTetgen, MaxVolumeAndSteinerOption) {
-  const SurfaceMesh& surface = surface_of("born-ion.pqr", 0.0);
+  const RubResult& rub = rub_of("born-ion.pqr", 0.0);
+  const SurfaceMesh& surface = rub.mesh;
   sv::VolumeParameters p;
   p.max_volume = 20.0;
-  const sv::VolumeResult r = sv::mesh_volume(surface, p);
+  const sv::VolumeResult r = sv::mesh_volume(rub, p);
   print_figures("born-ion, max volume 20", r);
   check_mesh(surface, r, p);
   // TetGen cannot split the kept boundary triangles, so tets resting on them may stay above
@@ -476,7 +559,7 @@ TEST(VolumeTetgen, MaxVolumeAndSteinerOption) {
   // With Steiner points allowed the surface may be split: the report must say so.
   sv::VolumeParameters steiner;
   steiner.allow_surface_steiner = true;
-  const sv::VolumeResult s = sv::mesh_volume(surface, steiner);
+  const sv::VolumeResult s = sv::mesh_volume(rub, steiner);
   print_figures("born-ion, surface Steiner points allowed", s);
   EXPECT_EQ(s.conformity.surface_exact, s.conformity.problems.empty());
   EXPECT_NEAR(s.quality.total_volume, s.domain.volume, 1e-6 * s.domain.volume);
@@ -591,8 +674,8 @@ std::map<int, std::size_t> count_markers(const std::vector<int>& markers) {
 }
 
 TEST(VolumeWriters, RoundTrip) {
-  const SurfaceMesh& surface = surface_of("gly.pqr");
-  const sv::VolumeResult r = sv::mesh_volume(surface);
+  const RubResult& rub = rub_of("gly.pqr");
+  const sv::VolumeResult r = sv::mesh_volume(rub);
   const skinmesh::io::TetMeshData data = sv::to_tet_mesh_data(r);
   const fs::path dir = fs::temp_directory_path() / ("skinmesh_volume_" + std::to_string(::getpid()));
   fs::create_directories(dir);

@@ -4,6 +4,7 @@
 // value). Also the child process every backend runs in.
 #include <cstdio>
 #include <cstring>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -150,6 +151,26 @@ std::string pack(const VolumeError& error) {
   throw VolumeError(message, r.get_array<int>());
 }
 
+// A crashed library says nothing; intersecting triangles are the usual cause, so name them.
+[[noreturn]] void report_crash(const BackendRow& row, const Domain& domain, const IsolatedOutcome& outcome) {
+  std::string message = std::string("the ") + row.info.name + " backend " + describe_failure(outcome);
+  std::vector<int> offending;
+  const auto pairs = find_self_intersections(domain);
+  if (!pairs.empty()) {
+    message += "; the domain has self-intersecting triangles (found by a separate check):";
+    std::set<int> triangles;
+    for (const auto& pair : pairs) triangles.insert(pair.begin(), pair.end());
+    for (int t : triangles) {
+      const int surface_index = domain.surface_triangle[t];
+      message += (t == *triangles.begin() ? " " : ", ") +
+                 (surface_index >= 0 ? "surface triangle " + std::to_string(surface_index)
+                                     : "outer boundary triangle " + std::to_string(t - static_cast<int>(domain.outer_first)));
+      if (surface_index >= 0) offending.push_back(surface_index);
+    }
+  }
+  throw VolumeError(message + log_excerpt(outcome.log, row.info.name), offending);
+}
+
 }  // namespace
 
 RawMesh run_backend(Backend backend, const Domain& domain, const surface::RubResult& rub,
@@ -167,6 +188,7 @@ RawMesh run_backend(Backend backend, const Domain& domain, const surface::RubRes
     }
   });
   if (params.backend_log) std::fputs(outcome.log.c_str(), stderr);
+  if (!outcome.finished && outcome.error.empty()) report_crash(row, domain, outcome);
   if (!outcome.finished || outcome.payload.empty()) {
     throw VolumeError(std::string("the ") + row.info.name + " backend " + describe_failure(outcome) +
                       log_excerpt(outcome.log, row.info.name));
@@ -209,7 +231,12 @@ const std::vector<BackendInfo>& backends() {
   return infos;
 }
 
-const BackendInfo& backend_info(Backend backend) { return detail::row_of(backend).info; }
+const BackendInfo& backend_info(Backend backend) {
+  for (const BackendInfo& info : backends()) {
+    if (info.id == backend) return info;
+  }
+  return detail::row_of(backend).info;  // throws: not in the table
+}
 
 const char* to_string(Backend backend) { return backend_info(backend).name; }
 

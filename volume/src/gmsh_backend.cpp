@@ -159,6 +159,8 @@ void set_options(const VolumeParameters& params) {
   gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
   gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
   gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
+  // Keep our node tags (domain point + 1): renumbering after meshing would permute them.
+  gmsh::option::setNumber("Mesh.Renumber", 0);
 }
 
 std::string settings_text(const VolumeParameters& params) {

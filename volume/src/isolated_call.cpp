@@ -1,5 +1,6 @@
 #include "isolated_call.hpp"
 
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -91,6 +92,7 @@ IsolatedOutcome run_isolated(const std::function<std::string()>& work) {
   }
   // Whatever the parent has buffered must not be written twice (once by the child).
   std::fflush(nullptr);
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fds[0]);
@@ -99,6 +101,10 @@ IsolatedOutcome run_isolated(const std::function<std::string()>& work) {
     throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
   }
   if (pid == 0) {
+    // The child dies with its parent (e.g. a benchmark child stopped by its time limit)
+    // rather than meshing on for nobody.
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(4);  // the parent is already gone
     ::close(fds[0]);
     run_child(work, fds[1], ::fileno(log));
   }
