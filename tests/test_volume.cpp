@@ -356,14 +356,14 @@ TEST_P(BothBackends, CavityModes) {
 
 TEST_P(BothBackends, BoxAndMargin) {
   // gmsh 4.8's HXT has to recover the box's facets (its squares' corners are co-circular, so
-  // the Delaunay tetrahedralization may take the other diagonal) and crashes doing so; the
-  // stage turns that into a VolumeError (checked here), and the box stays unavailable to gmsh.
+  // the Delaunay tetrahedralization may take the other diagonal) and crashes doing so: the
+  // parameters refuse the box for gmsh (checked here).
   if (GetParam() == sv::Backend::gmsh) {
     sv::VolumeParameters p = quick(GetParam());
     p.outer_shape = sv::OuterShape::box;
     p.margin = 8.0;
-    EXPECT_THROW(sv::mesh_volume(rub_of("gly.pqr"), p), sv::VolumeError);
-    GTEST_SKIP() << "gmsh 4.8 HXT crashes recovering the box's facets";
+    EXPECT_THROW(sv::mesh_volume(rub_of("gly.pqr"), p), std::invalid_argument);
+    GTEST_SKIP() << "gmsh 4.8 HXT crashes recovering the box's facets: the box is refused for gmsh";
   }
   const RubResult& rub = rub_of("gly.pqr");
   const SurfaceMesh& surface = rub.mesh;

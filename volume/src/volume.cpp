@@ -61,6 +61,9 @@ void validate(const VolumeParameters& p) {
   require(finite(p.gmsh_optimize_threshold) && p.gmsh_optimize_threshold >= 0.0 &&
               p.gmsh_optimize_threshold < 1.0,
           "gmsh_optimize_threshold", "must be in [0, 1) (0 = no optimizer)");
+  // Measured: gmsh 4.8's HXT crashes recovering the box's facets (gmsh_backend.cpp).
+  require(!(p.backend == Backend::gmsh && p.outer_shape == OuterShape::box), "outer_shape",
+          "the gmsh backend takes the sphere only (gmsh 4.8's HXT crashes recovering the box's facets)");
   require(p.gmsh_threads >= 1 && p.gmsh_threads <= 1024, "gmsh_threads", "must be in [1, 1024]");
   require(finite(p.tetgen_max_dihedral) && (p.tetgen_max_dihedral == 0.0 ||
                                             (p.tetgen_max_dihedral > 90.0 && p.tetgen_max_dihedral < 180.0)),
