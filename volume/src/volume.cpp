@@ -34,12 +34,6 @@ std::string format_number(double value) {
 
 }  // namespace detail
 
-const char* stage_status() { return "tetgen and cgal backends"; }
-
-const char* to_string(Backend backend) {
-  return backend == Backend::tetgen ? "tetgen" : backend == Backend::cgal ? "cgal" : "rub";
-}
-
 const char* to_string(CavityMode mode) {
   switch (mode) {
     case CavityMode::solvent: return "solvent";
@@ -66,6 +60,13 @@ void validate(const VolumeParameters& p) {
           "must be in [0, 10]");
   require(finite(p.cgal_optimizer_seconds) && p.cgal_optimizer_seconds >= 0.0,
           "cgal_optimizer_seconds", "must be >= 0");
+  require(finite(p.gmsh_optimize_threshold) && p.gmsh_optimize_threshold >= 0.0 &&
+              p.gmsh_optimize_threshold < 1.0,
+          "gmsh_optimize_threshold", "must be in [0, 1) (0 = no optimizer)");
+  // Measured: gmsh 4.8's HXT crashes recovering the box's facets (gmsh_backend.cpp).
+  require(!(p.backend == Backend::gmsh && p.outer_shape == OuterShape::box), "outer_shape",
+          "the gmsh backend takes the sphere only (gmsh 4.8's HXT crashes recovering the box's facets)");
+  require(p.gmsh_threads >= 1 && p.gmsh_threads <= 1024, "gmsh_threads", "must be in [1, 1024]");
   require(finite(p.tetgen_max_dihedral) && (p.tetgen_max_dihedral == 0.0 ||
                                             (p.tetgen_max_dihedral > 90.0 && p.tetgen_max_dihedral < 180.0)),
           "tetgen_max_dihedral", "must be in (90, 180) degrees, or 0 for TetGen's default");
@@ -81,15 +82,10 @@ void validate(const VolumeParameters& p) {
   }
 }
 
-VolumeResult mesh_volume(const surface::SurfaceMesh& surface, const VolumeParameters& params) {
-  surface::RubResult rub;
-  rub.mesh = surface;
-  return mesh_volume(rub, params);
-}
-
 VolumeResult mesh_volume(const surface::RubResult& rub, const VolumeParameters& params) {
-  const surface::SurfaceMesh& surface = rub.mesh;
   validate(params);
+  backend_info(params.backend);  // throws for an id outside the table
+  const surface::SurfaceMesh& surface = rub.mesh;
   VolumeResult result;
   result.backend = params.backend;
 
@@ -99,9 +95,7 @@ VolumeResult mesh_volume(const surface::RubResult& rub, const VolumeParameters& 
   result.seconds_domain = detail::seconds_since(start);
 
   start = std::chrono::steady_clock::now();
-  detail::RawMesh raw = params.backend == Backend::tetgen ? detail::run_tetgen(domain, params)
-                        : params.backend == Backend::cgal ? detail::run_cgal(domain, params)
-                                                          : detail::run_rub(domain, rub, params);
+  detail::RawMesh raw = detail::run_backend(params.backend, domain, rub, params);
   result.seconds_backend = detail::seconds_since(start);
   result.backend_settings = raw.settings;
   result.warnings = raw.warnings;
