@@ -615,7 +615,9 @@ class Improver {
     std::vector<int> new_index(p_.size(), -1);
     for (std::size_t v = 0; v < fixed_; ++v) new_index[v] = static_cast<int>(v);
     for (const Tet& t : tets_) {
-      for (int v : t) new_index[v] = 0;
+      for (int v : t) {
+        if (static_cast<std::size_t>(v) >= fixed_) new_index[v] = 0;
+      }
     }
     std::size_t next = fixed_;
     for (std::size_t v = fixed_; v < p_.size(); ++v) {
