@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages of the Poisson-Boltzmann example (examples/pb_solver/): FEniCSx's
-# dolfinx 0.5 with its Python bindings and meshio. Idempotent and non-interactive like
+# dolfinx 0.5 with its Python bindings, VTK's Python reader (which the solver reads meshes with) and
+# meshio (the converter the mesh conventions name, for users). Idempotent and non-interactive like
 # install-deps.sh: packages already present are skipped.
 set -euo pipefail
 

@@ -34,3 +34,15 @@ skinmesh_test(test_rub_delaunay test_rub_delaunay.cpp)
 target_include_directories(test_rub_delaunay PRIVATE ${PROJECT_SOURCE_DIR}/surface/src)
 set(SKINMESH_TEST_LIBS skinmesh_volume skinmesh_surface skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 skinmesh_test(test_volume test_volume.cpp)
+
+# The Poisson-Boltzmann example (examples/pb_solver/, dolfinx) on meshes the skinmesh binary
+# writes. Debian's interpreter is the one python3-dolfinx installs into; without dolfinx the
+# script prints why and exits 77, which CTest reports as skipped (scripts/test.sh installs it).
+set(SKINMESH_SOLVER_PYTHON "/usr/bin/python3" CACHE FILEPATH
+    "Python interpreter with dolfinx 0.5 and VTK for the Poisson-Boltzmann example tests")
+foreach(suite KirkwoodSeries BornIon KirkwoodSphere Refusals)
+  add_test(NAME pb_solver.${suite}
+           COMMAND ${SKINMESH_SOLVER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pb_solver.py
+                   $<TARGET_FILE:skinmesh> ${suite})
+  set_tests_properties(pb_solver.${suite} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+endforeach()

@@ -1,0 +1,72 @@
+#!/usr/bin/python3
+"""Accuracy of the Poisson-Boltzmann example on SkinMesh meshes against analytic energies.
+
+Usage: accuracy_study.py SKINMESH_BINARY OUT_FOLDER [--epsilons 0.18 0.12 0.08]
+                         [--backends tetgen cgal] [--degrees 1 2]
+
+Meshes the Born ion (examples/born-ion.pqr) and the Kirkwood sphere (examples/kirkwood.pqr)
+with `skinmesh volume --epsilon E --probe 0 --backend B`, solves each at every degree and
+prints a Markdown table: error = (E - E_analytic) / |E_analytic|, so negative is an energy
+too negative (the inscribed polyhedron is a smaller sphere).
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import kirkwood  # noqa: E402
+
+EXAMPLES = os.path.dirname(HERE)
+CASES = {
+    "born-ion": lambda: kirkwood.born_energy(1.0, 3.0),
+    "kirkwood": lambda: kirkwood.kirkwood_energy(
+        [1.0, -1.0, 0.5], [[1.5, 0, 0], [-0.5, 1.2, 0.4], [0.3, -0.6, -1.3]], 3.0),
+}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("skinmesh")
+    ap.add_argument("out")
+    ap.add_argument("--epsilons", nargs="+", type=float, default=[0.18, 0.12, 0.08])
+    ap.add_argument("--backends", nargs="+", default=["tetgen", "cgal"])
+    ap.add_argument("--degrees", nargs="+", type=int, default=[1, 2])
+    args = ap.parse_args()
+    os.makedirs(args.out, exist_ok=True)
+    head = ["molecule", "backend", "epsilon", "surface triangles", "tets"]
+    for d in args.degrees:
+        head += [f"P{d} (kJ/mol)", f"P{d} error (%)", f"P{d} dofs", f"P{d} solve (s)"]
+    head += ["analytic (kJ/mol)"]
+    rows = []
+    for name, exact_fn in CASES.items():
+        exact = exact_fn()
+        pqr = os.path.join(EXAMPLES, name + ".pqr")
+        for backend in args.backends:
+            for eps in args.epsilons:
+                vtu = os.path.join(args.out, f"{name}-{backend}-{eps:g}.vtu")
+                subprocess.run([args.skinmesh, "volume", pqr, "--probe", "0", "--epsilon", str(eps),
+                                "--backend", backend, "-o", vtu, "--quiet"], check=True)
+                row = [name, backend, f"{eps:g}"]
+                cells = []
+                for d in args.degrees:
+                    js = vtu[:-4] + f".p{d}.json"
+                    subprocess.run([sys.executable, os.path.join(HERE, "pb_solve.py"), vtu, pqr,
+                                    "--degree", str(d), "--json", js], check=True, stdout=subprocess.DEVNULL)
+                    r = json.load(open(js))
+                    e = r["energy_kj_mol"]
+                    cells += [f"{e:.3f}", f"{(e - exact) / abs(exact) * 100:+.3f}", str(r["dofs"]),
+                              f"{r['seconds']['total']:.1f}"]
+                row += [str(r["surface_triangles"]), str(r["tets"])] + cells + [f"{exact:.3f}"]
+                rows.append(row)
+                print(" | ".join(row), file=sys.stderr, flush=True)
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for row in rows:
+        print("| " + " | ".join(row) + " |")
+
+
+if __name__ == "__main__":
+    main()
