@@ -115,11 +115,11 @@ class BornIon(Scratch):
         self.assertLess(abs(e - own), bound_mesh_sphere * abs(own))
 
     def test_p2_within_half_a_percent(self):
-        # Measured (2026-12-17): -229.698 kJ/mol, -0.475 % of -228.611; -0.002 % of the volume sphere's.
+        # Measured (2026-12-17): -229.698 kJ/mol, -0.476 % of -228.611; -0.024 % of the volume sphere's.
         self.check(2, 0.005, 0.001)
 
     def test_p1(self):
-        # Measured: -228.677 (-0.03 %); -0.42 % of the volume sphere's (P1's own error, opposite sign).
+        # Measured: -228.677 (-0.03 %); +0.42 % of the volume sphere's (P1's own error, opposite sign).
         self.check(1, 0.005, 0.008)
 
     def test_homogeneous_dielectric_gives_zero(self):
@@ -161,7 +161,7 @@ class KirkwoodSphere(Scratch):
         self.assertLess(abs(e - own), bound_mesh_sphere * abs(own))
 
     def test_p2(self):
-        # Measured (2026-12-17): -292.700 kJ/mol, -1.31 % of -288.930; -0.00x % of the volume sphere's.
+        # Measured (2026-12-17): -292.700 kJ/mol, -1.305 % of -288.930; -0.006 % of the volume sphere's.
         self.check(2, 0.016, 0.002)
 
     def test_p1(self):
