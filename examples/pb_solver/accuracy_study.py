@@ -75,6 +75,7 @@ def main():
                 if not (args.reuse and os.path.exists(vtu)):
                     subprocess.run([args.skinmesh, "volume", pqr, "--probe", "0", "--epsilon", str(eps),
                                     "--gamma", str(gamma), "--backend", backend, "-o", vtu, "--quiet"],
+                                   stdout=subprocess.DEVNULL,
                                    check=True)
                 a = molecule_radius(vtu)
                 own = exact_fn(a)
