@@ -44,5 +44,6 @@ foreach(suite KirkwoodSeries BornIon KirkwoodSphere Refusals)
   add_test(NAME pb_solver.${suite}
            COMMAND ${SKINMESH_SOLVER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pb_solver.py
                    $<TARGET_FILE:skinmesh> ${suite})
-  set_tests_properties(pb_solver.${suite} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+  # One at a time: they share the JIT cache of compiled forms and a 2-core machine.
+  set_tests_properties(pb_solver.${suite} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 RESOURCE_LOCK dolfinx)
 endforeach()

@@ -45,6 +45,9 @@ sys.path.insert(0, HERE)
 from kirkwood import AVOGADRO, COULOMB_KJ_MOL_A, ELEMENTARY_CHARGE, VACUUM_PERMITTIVITY  # noqa: E402
 
 BOLTZMANN = 1.380649e-23
+# FFCx waits 10 s by default for another process compiling the same form; parallel runs on a
+# loaded machine take longer than that.
+JIT = {"timeout": 600}
 
 
 class InputError(Exception):
@@ -473,7 +476,7 @@ def run(args):
     t_read = time.perf_counter() - t0
 
     kappa = debye_kappa(args.ionic_strength, args.eps_out, args.temperature)
-    V = dolfinx.fem.FunctionSpace(msh, ("Lagrange", args.degree))
+    V = dolfinx.fem.FunctionSpace(msh, ("Lagrange", args.degree), jit_params=JIT)
     ndofs = V.dofmap.index_map.size_local
     ncells = msh.topology.index_map(3).size_local
     cell_tags = dolfinx.mesh.meshtags(msh, 3, np.arange(ncells, dtype=np.int32), cell_region.astype(np.int32))
@@ -495,11 +498,12 @@ def run(args):
     # The zero mass term over every cell puts the fixed dofs outside the molecule into the
     # sparsity pattern, so that their rows get the unit diagonal of the Dirichlet condition.
     zero = dolfinx.fem.Constant(msh, 0.0)
-    a_h = dolfinx.fem.form(ufl.inner(ufl.grad(u), ufl.grad(v)) * dx(1) + zero * u * v * dx)
+    a_h = dolfinx.fem.form(ufl.inner(ufl.grad(u), ufl.grad(v)) * dx(1) + zero * u * v * dx, jit_params=JIT)
     u_h, its_h = assemble_and_solve(a_h, [bc_h], np.zeros(len(g_h.x.array)), V, args.solver, args.rtol)
 
     # Right-hand side of u_0: -eps_in (analytic dG/dn + discrete flux of u_h) on the surface.
-    flux_h = dolfinx.fem.petsc.assemble_vector(dolfinx.fem.form(ufl.inner(ufl.grad(u_h), ufl.grad(v)) * dx(1)))
+    flux_h = dolfinx.fem.petsc.assemble_vector(
+        dolfinx.fem.form(ufl.inner(ufl.grad(u_h), ufl.grad(v)) * dx(1), jit_params=JIT))
     flux_h.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
     rhs = surface_source(V, msh, surface, surface_cell, q, xq, args.quadrature_degree)
     rhs -= args.eps_in * flux_h.array[:len(rhs)]
@@ -507,7 +511,7 @@ def run(args):
     t_source = time.perf_counter() - t1
 
     def solve_u0(eps_by_region, kap, eps_bc):
-        eps = dolfinx.fem.Function(dolfinx.fem.FunctionSpace(msh, ("DG", 0)))
+        eps = dolfinx.fem.Function(dolfinx.fem.FunctionSpace(msh, ("DG", 0), jit_params=JIT))
         eps.x.array[:] = np.vectorize(eps_by_region.get)(cell_region)
         form = ufl.inner(eps * ufl.grad(u), ufl.grad(v)) * dx
         if kap > 0:
@@ -515,7 +519,7 @@ def run(args):
         g = dolfinx.fem.Function(V)
         g.x.array[outer_dofs] = coulomb(dof_x[outer_dofs], q, xq, eps_bc, kap)
         bc = dolfinx.fem.dirichletbc(g, outer_dofs)
-        return assemble_and_solve(dolfinx.fem.form(form), [bc], rhs, V, args.solver, args.rtol)
+        return assemble_and_solve(dolfinx.fem.form(form, jit_params=JIT), [bc], rhs, V, args.solver, args.rtol)
 
     t2 = time.perf_counter()
     u_sol, its_sol = solve_u0({1: args.eps_in, 2: args.eps_out, 3: cavity_eps}, kappa, args.eps_out)
@@ -547,7 +551,7 @@ def run(args):
 
     if args.output:
         # Total potential in kT/e: u_0 everywhere plus G + u_h in the molecule (zero on its surface).
-        V1 = dolfinx.fem.FunctionSpace(msh, ("Lagrange", 1))
+        V1 = dolfinx.fem.FunctionSpace(msh, ("Lagrange", 1), jit_params=JIT)
         phi = dolfinx.fem.Function(V1)
         phi.name = "phi"
         phi.interpolate(u_sol)
