@@ -592,7 +592,7 @@ def main(argv=None):
     ap.add_argument("--quadrature-degree", type=int, default=8,
                     help="degree of the triangle rule for the surface source dG/dn (8)")
     ap.add_argument("--solver", choices=("cg", "direct"), default="cg",
-                    help="CG with BoomerAMG, or MUMPS Cholesky (cg)")
+                    help="CG with BoomerAMG, or MUMPS LU (cg)")
     ap.add_argument("--rtol", type=float, default=1e-10, help="relative residual of CG (1e-10)")
     ap.add_argument("--reference", choices=("analytic", "mesh"), default="analytic",
                     help="homogeneous eps_in problem: its exact potential G, or solved on the same mesh (analytic)")
