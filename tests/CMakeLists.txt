@@ -43,3 +43,16 @@ set(SKINMESH_TEST_LIBS skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOX
 skinmesh_test(test_output_safety test_output_safety.cpp)
 add_dependencies(test_output_safety skinmesh)
 target_compile_definitions(test_output_safety PRIVATE SKINMESH_CLI="$<TARGET_FILE:skinmesh>")
+
+# The Poisson-Boltzmann example (examples/pb_solver/, dolfinx) on meshes the skinmesh binary
+# writes. Debian's interpreter is the one python3-dolfinx installs into; without dolfinx the
+# script prints why and exits 77, which CTest reports as skipped (scripts/test.sh installs it).
+set(SKINMESH_SOLVER_PYTHON "/usr/bin/python3" CACHE FILEPATH
+    "Python interpreter with dolfinx 0.5 and VTK for the Poisson-Boltzmann example tests")
+foreach(suite KirkwoodSeries BornIon KirkwoodSphere Refusals)
+  add_test(NAME pb_solver.${suite}
+           COMMAND ${SKINMESH_SOLVER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pb_solver.py
+                   $<TARGET_FILE:skinmesh> ${suite})
+  # One at a time: they share the JIT cache of compiled forms and a 2-core machine.
+  set_tests_properties(pb_solver.${suite} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 RESOURCE_LOCK dolfinx)
+endforeach()
