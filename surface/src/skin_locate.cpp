@@ -10,8 +10,24 @@
 namespace skinmesh::surface {
 
 FacetPlane SkinModel::Impl::facet_plane(CellId x, CellId y, int v) const {
-  const Vec3 e = centers[v] - centers[verts[x][0]];
-  const Vec3 n = e - par(x, dim(x), e);
+  const int k = dim(x);
+  const Vec3& ca = centers[verts[x][0]];
+  const Vec3 e = centers[v] - ca;
+  Vec3 n = e - par(x, k, e);
+  if (k == 2) {
+    // n is +-axis: the side of the triangle's plane that v lies on, an orientation predicate
+    // decided exactly. Rounding flips it when v is nearly in that plane (a sliver tetrahedron of
+    // nearly coplanar centres), and a flipped facet puts the triangle's cell on the wrong side.
+    const auto p = [&](int i) { return cgal::Bare_point(centers[i].x(), centers[i].y(), centers[i].z()); };
+    const auto o = CGAL::orientation(p(verts[x][0]), p(verts[x][1]), p(verts[x][2]), p(v));
+    n = o == CGAL::POSITIVE ? axis[x] : Vec3(-axis[x]);
+  } else if (k == 1 && !(n.norm() * kMaxCondition > e.norm())) {
+    // v nearly on the edge's line: the perpendicular part (|E|^2 e - (e.E) E, E the edge) in
+    // rationals, rounded once.
+    const exact::QVec qe = exact::sub(exact::qv(centers[v]), exact::qv(ca));
+    const exact::QVec qE = exact::sub(exact::qv(centers[verts[x][1]]), exact::qv(ca));
+    n = exact::to_vec(exact::sub(exact::scaled(exact::dot(qE, qE), qe), exact::scaled(exact::dot(qe, qE), qE)));
+  }
   const double s = params.shrink;
   const Vec3 p0 = (1.0 - s) * focus[x] + s * focus[y];
   const double nn = n.norm();

@@ -23,12 +23,25 @@ Key sorted_key(std::array<int, 4> k, int n) {
 }
 
 // Focus z_X (point of aff(delta_X) with equal power to all vertices) and w_X = w_a - |z - c_a|^2.
-// Solved in coordinates relative to the first vertex to avoid cancellation.
+// Solved in coordinates relative to the first vertex to avoid cancellation; exactly (rationals,
+// rounded once) when the double system's condition exceeds kMaxCondition (fewer than about 10
+// correct digits: nearly flat simplices; nearly every simplex of a molecule stays in doubles). The mixed cells are built from these
+// foci, and a wrong focus of one sliver tetrahedron moves its neighbours' facet planes by
+// Angstroms, so that the cells no longer tile space (point location and segment crossings then
+// answer from the wrong quadric).
 void compute_focus(const std::vector<Vec3>& c, const std::vector<double>& w, const Key& v, int k,
                    Vec3& z, double& wz, Vec3& axis) {
   const Vec3& ca = c[v[0]];
   Vec3 y = Vec3::Zero();
   axis = Vec3::Zero();
+  if (k == 0) {
+    z = ca;
+    wz = w[v[0]];
+    return;
+  }
+  // The edge vectors are exact to rounding (a difference of doubles is correctly rounded), so
+  // only the solve's conditioning decides.
+  bool ill = false;
   if (k == 1) {
     const Vec3 e = c[v[1]] - ca;
     const double l2 = e.squaredNorm();
@@ -41,6 +54,9 @@ void compute_focus(const std::vector<Vec3>& c, const std::vector<double>& w, con
     g << e1.dot(e1), e1.dot(e2), e1.dot(e2), e2.dot(e2);
     const Eigen::Vector2d rhs(0.5 * (e1.squaredNorm() + w[v[0]] - w[v[1]]),
                               0.5 * (e2.squaredNorm() + w[v[0]] - w[v[2]]));
+    // cond(G) is at most trace^2 / det.
+    const double det = e1.cross(e2).squaredNorm();
+    ill = ill || !(det * kMaxCondition > std::pow(g.trace(), 2));
     const Eigen::Vector2d ab = g.fullPivLu().solve(rhs);
     y = ab[0] * e1 + ab[1] * e2;
     axis = e1.cross(e2).normalized();
@@ -52,13 +68,56 @@ void compute_focus(const std::vector<Vec3>& c, const std::vector<double>& w, con
       m.row(i) = e.transpose();
       rhs[i] = 0.5 * (e.squaredNorm() + w[v[0]] - w[v[i + 1]]);
     }
+    // cond(M) is at most |M|_F^3 / |det M|.
+    ill = ill || !(std::abs(m.determinant()) * kMaxCondition > std::pow(m.norm(), 3));
     y = m.fullPivLu().solve(rhs);
   }
-  z = ca + y;
-  wz = w[v[0]] - y.squaredNorm();
+  if (!ill) {
+    z = ca + y;
+    wz = w[v[0]] - y.squaredNorm();
+    return;
+  }
+  exact::QVec qy;
+  exact::Q qw;
+  exact::focus(c, w, v, k, qy, qw);
+  z = exact::to_vec(exact::add(exact::qv(ca), qy));
+  wz = CGAL::to_double(qw);
+  if (k == 1) {
+    axis = exact::to_vec(exact::sub(exact::qv(c[v[1]]), exact::qv(ca))).normalized();
+  } else if (k == 2) {
+    const exact::QVec e1 = exact::sub(exact::qv(c[v[1]]), exact::qv(ca)), e2 = exact::sub(exact::qv(c[v[2]]), exact::qv(ca));
+    axis = exact::to_vec(exact::cross(e1, e2)).normalized();
+  }
 }
 
 }  // namespace
+
+void exact::focus(const std::vector<Vec3>& c, const std::vector<double>& w, const std::array<int, 4>& v, int k,
+                  QVec& y, Q& wx) {
+  const QVec ca = qv(c[v[0]]);
+  const Q wa(w[v[0]]);
+  QVec e[3];
+  Q rhs[3];
+  for (int i = 0; i < k; ++i) {
+    e[i] = sub(qv(c[v[i + 1]]), ca);
+    rhs[i] = (dot(e[i], e[i]) + wa - Q(w[v[i + 1]])) / Q(2);
+  }
+  if (k == 1) {
+    y = scaled(rhs[0] / dot(e[0], e[0]), e[0]);
+  } else if (k == 2) {
+    // y = al e1 + be e2 with the Gram system.
+    const Q g11 = dot(e[0], e[0]), g12 = dot(e[0], e[1]), g22 = dot(e[1], e[1]);
+    const Q det = g11 * g22 - g12 * g12;
+    const Q al = (rhs[0] * g22 - rhs[1] * g12) / det, be = (g11 * rhs[1] - g12 * rhs[0]) / det;
+    y = add(scaled(al, e[0]), scaled(be, e[1]));
+  } else {
+    // e_i . y = rhs_i: Cramer's rule, y = (r0 (e1 x e2) + r1 (e2 x e0) + r2 (e0 x e1)) / det.
+    const QVec c12 = cross(e[1], e[2]), c20 = cross(e[2], e[0]), c01 = cross(e[0], e[1]);
+    const Q det = dot(e[0], c12);
+    y = scaled(Q(1) / det, add(add(scaled(rhs[0], c12), scaled(rhs[1], c20)), scaled(rhs[2], c01)));
+  }
+  wx = wa - dot(y, y);
+}
 
 SkinModel::SkinModel(const std::vector<Vec3>& centers, const std::vector<double>& atom_radii,
                      const SkinParameters& params)

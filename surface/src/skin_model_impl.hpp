@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Gmpq.h>
 #include <CGAL/Regular_triangulation_3.h>
 #include <CGAL/Regular_triangulation_cell_base_3.h>
 #include <CGAL/Regular_triangulation_vertex_base_3.h>
@@ -28,6 +29,30 @@ using Weighted_point = RT::Weighted_point;
 using Bare_point = RT::Bare_point;
 }  // namespace cgal
 
+// Exact rational arithmetic for the constructions that floating point cannot carry: the focus
+// of a nearly flat simplex (its power centre runs off to 1e16 A, or to garbage when solved in
+// doubles) and the normal of a facet whose two centres are nearly aligned with the simplex.
+namespace exact {
+using Q = CGAL::Gmpq;
+struct QVec {
+  Q x, y, z;
+};
+inline QVec qv(const Vec3& v) { return {Q(v.x()), Q(v.y()), Q(v.z())}; }
+inline QVec sub(const QVec& a, const QVec& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline QVec scaled(const Q& t, const QVec& a) { return {t * a.x, t * a.y, t * a.z}; }
+inline QVec add(const QVec& a, const QVec& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline Q dot(const QVec& a, const QVec& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline QVec cross(const QVec& a, const QVec& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline Vec3 to_vec(const QVec& a) { return Vec3(CGAL::to_double(a.x), CGAL::to_double(a.y), CGAL::to_double(a.z)); }
+// Focus offset y = z_X - c_a (a = v[0]) and weight w_X = w_a - |y|^2 of the simplex with sorted
+// ball indices v and dimension k (1..3), exactly. The simplex must be non-degenerate (CGAL's
+// exact predicates guarantee that for every simplex of the regular triangulation).
+void focus(const std::vector<Vec3>& centers, const std::vector<double>& weights, const std::array<int, 4>& v, int k,
+           QVec& y, Q& wx);
+}  // namespace exact
+
 // One facet of a mixed cell: the boundary between mu_X (lower) and mu_Y = mu_{X + v} (upper).
 // h(x) = normal . x - offset is > 0 on the upper side; normal is unit (or zero when degenerate).
 struct FacetPlane {
@@ -41,6 +66,9 @@ struct CellFacet {
   CellId neighbor;
   double side;
 };
+
+// Largest condition number (estimate) a double construction may have before it is done exactly.
+constexpr double kMaxCondition = 1e6;
 
 struct SkinModel::Impl {
   SkinParameters params;

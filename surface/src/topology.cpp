@@ -11,7 +11,6 @@
 #include <CGAL/Fixed_alpha_shape_3.h>
 #include <CGAL/Fixed_alpha_shape_cell_base_3.h>
 #include <CGAL/Fixed_alpha_shape_vertex_base_3.h>
-#include <CGAL/Gmpq.h>
 
 #include "skin_model_impl.hpp"
 #include "skinmesh/surface/topology.hpp"
@@ -68,33 +67,15 @@ struct FlatComplex {
   std::vector<bool> in_complex;  // per mixed cell id
 };
 
-using Q = CGAL::Gmpq;
-struct QVec {
-  Q x, y, z;
-};
-QVec qv(const Vec3& v) { return {Q(v.x()), Q(v.y()), Q(v.z())}; }
-QVec sub(const QVec& a, const QVec& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-Q dot(const QVec& a, const QVec& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+using exact::dot;
+using exact::Q;
+using exact::QVec;
+using exact::qv;
+using exact::sub;
 
 // Exact focus offset y = z_X - c_a and w_X for an edge or triangle.
 void exact_focus(const SkinModel::Impl& m, CellId c, int k, QVec& y, Q& wx) {
-  const auto& v = m.verts[c];
-  const QVec ca = qv(m.centers[v[0]]);
-  const Q wa(m.weights[v[0]]);
-  if (k == 1) {
-    const QVec e = sub(qv(m.centers[v[1]]), ca);
-    const Q l2 = dot(e, e);
-    const Q t = Q(1, 2) + (wa - Q(m.weights[v[1]])) / (Q(2) * l2);
-    y = {t * e.x, t * e.y, t * e.z};
-  } else {
-    const QVec e1 = sub(qv(m.centers[v[1]]), ca), e2 = sub(qv(m.centers[v[2]]), ca);
-    const Q g11 = dot(e1, e1), g12 = dot(e1, e2), g22 = dot(e2, e2);
-    const Q r1 = (g11 + wa - Q(m.weights[v[1]])) / Q(2), r2 = (g22 + wa - Q(m.weights[v[2]])) / Q(2);
-    const Q det = g11 * g22 - g12 * g12;
-    const Q al = (r1 * g22 - r2 * g12) / det, be = (g11 * r2 - g12 * r1) / det;
-    y = {al * e1.x + be * e2.x, al * e1.y + be * e2.y, al * e1.z + be * e2.z};
-  }
-  wx = wa - dot(y, y);
+  exact::focus(m.centers, m.weights, m.verts[c], k, y, wx);
 }
 
 FlatComplex flat_complex(const SkinModel::Impl& m) {
@@ -153,6 +134,20 @@ int surface_point_component(const SkinModel& skin, const Vec3& x, CellId c, cons
     }
   }
   return ball_comp[best];
+}
+
+// Where the segment from p to target (inside box) enters box; p itself when it is inside. Points
+// outside the balls' box are outside the body and joined to infinity, so the probe may start
+// there: the orthocentre of a sliver tetrahedron lies 1e16 A away, where a crossing parameter
+// on the whole segment would carry no digits.
+Vec3 clip_to_box(const Vec3& p, const Vec3& target, const std::array<Vec3, 2>& box) {
+  double t0 = 0.0;
+  const Vec3 d = target - p;
+  for (int k = 0; k < 3; ++k) {
+    if (p[k] < box[0][k] && d[k] > 0) t0 = std::max(t0, (box[0][k] - p[k]) / d[k]);
+    if (p[k] > box[1][k] && d[k] < 0) t0 = std::max(t0, (box[1][k] - p[k]) / d[k]);
+  }
+  return t0 > 0.0 ? Vec3(p + std::min(t0, 1.0) * d) : p;
 }
 
 }  // namespace
@@ -246,10 +241,22 @@ SkinTopology compute_topology(const SkinModel& skin) {
           probe_complement.push_back(cc);
         }
       } else {
-        const auto z = as.geom_traits().construct_weighted_circumcenter_3_object()(
-            c->vertex(0)->point(), c->vertex(1)->point(), c->vertex(2)->point(), c->vertex(3)->point());
+        // The orthocentre is the focus of the same tetrahedron of the skin model (computed
+        // exactly there when the tetrahedron is a sliver).
+        std::array<int, 4> key{c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info()};
+        std::sort(key.begin(), key.end());
+        const auto first = m.verts.begin() + m.dim_begin[3], last = m.verts.begin() + m.dim_begin[4];
+        const auto it = std::lower_bound(first, last, key);
+        Vec3 z;
+        if (it != last && *it == key) {
+          z = m.focus[it - m.verts.begin()];
+        } else {
+          const auto q = as.geom_traits().construct_weighted_circumcenter_3_object()(
+              c->vertex(0)->point(), c->vertex(1)->point(), c->vertex(2)->point(), c->vertex(3)->point());
+          z = Vec3(q.x(), q.y(), q.z());
+        }
         for (int j = 0; j < 4; ++j) {
-          probes.push_back({Vec3(z.x(), z.y(), z.z()), c->vertex(j)->info()});
+          probes.push_back({z, c->vertex(j)->info()});
           probe_complement.push_back(cc);
         }
       }
@@ -284,6 +291,9 @@ SkinTopology compute_topology(const SkinModel& skin) {
 
   // One shell per adjacent (complement, body) pair; its seed is where a probe segment from the
   // complement side first meets the skin, kept when that point lies on the body component asked.
+  auto box = skin.bounding_box();
+  box[0] -= Vec3::Constant(1.0);
+  box[1] += Vec3::Constant(1.0);
   std::map<std::pair<int, int>, std::vector<std::size_t>> pairs;
   for (std::size_t i = 0; i < probes.size(); ++i) {
     if (!is_vertex[probes[i].ball]) continue;
@@ -297,8 +307,8 @@ SkinTopology compute_topology(const SkinModel& skin) {
     sh.cavity = key.first != 0;
     // Prefer a crossing certified to lie on this body component; else the first crossing found.
     for (std::size_t i : list) {
-      const Vec3& p = probes[i].outside;
       const Vec3& target = m.centers[probes[i].ball];
+      const Vec3 p = clip_to_box(probes[i].outside, target, box);
       const auto roots = skin.segment_intersections(p, target);
       if (roots.empty()) continue;
       const Vec3 x = p + roots.front() * (target - p);
