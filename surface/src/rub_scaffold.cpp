@@ -13,9 +13,12 @@
 // front and the restricted Delaunay triangulation. A sample that breaks the clearance throws
 // ScaffoldConflict and the mesher starts over without the scaffold.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 
 #include <CGAL/spatial_sort.h>
+#include <tsl/robin_set.h>
 
 #include "rub_state.hpp"
 
@@ -62,19 +65,41 @@ std::vector<Point> scaffold_candidates(const SkinModel& skin, double clearance, 
   // actin-dimer they take the mean conflict region from 32 to 25 cells.
   const double step = r_max, near = 0.7 * r_max, far = near + r_max;
   const auto box = skin.bounding_box();
-  const Vec3 lo = box[0] - Vec3::Constant(far), hi = box[1] + Vec3::Constant(far);
-  const auto count = [&](int axis) { return static_cast<int>(std::floor((hi[axis] - lo[axis]) / step)) + 1; };
-  for (int i = 0, ni = count(0); i < ni; ++i)
-    for (int j = 0, nj = count(1); j < nj; ++j)
-      for (int k = 0, nk = count(2); k < nk; ++k) {
-        const Vec3 q = lo + step * Vec3(i, j, k);
-        double gap = HUGE_VAL;  // distance outside the nearest skin ball
-        balls.any_near(q, far + std::sqrt(2.0) * r_max, [&](int b) {
-          gap = std::min(gap, (c[b] - q).norm() - skin.ball_radius(b));
-          return gap < near;  // inside the band's inner edge: rejected, stop looking
-        });
-        if (gap >= near && gap <= far) out.push_back(point(q));
-      }
+  const Vec3 lo = box[0] - Vec3::Constant(far);
+  // Only the lattice points within far of some ball can be in the band: they are enumerated
+  // around each ball (not over the whole box, which for two atoms 1e6 A apart holds 1e12 of
+  // them), each once, then put in the order of the box scan (i, j, k) for a deterministic result.
+  using Index = std::array<std::int64_t, 3>;
+  struct IndexHash {
+    std::size_t operator()(const Index& x) const noexcept {
+      return static_cast<std::size_t>(mix64(static_cast<std::uint64_t>(x[0]) ^ mix64(static_cast<std::uint64_t>(x[1]) ^ mix64(static_cast<std::uint64_t>(x[2])))));
+    }
+  };
+  tsl::robin_set<Index, IndexHash> seen;
+  std::vector<Index> kept;
+  for (std::size_t b = 0; b < n; ++b) {
+    const double reach = skin.ball_radius(b) + far;
+    Index first{}, last{};
+    for (int a = 0; a < 3; ++a) {
+      first[a] = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil((c[b][a] - reach - lo[a]) / step)));
+      last[a] = static_cast<std::int64_t>(std::floor((c[b][a] + reach - lo[a]) / step));
+    }
+    for (std::int64_t i = first[0]; i <= last[0]; ++i)
+      for (std::int64_t j = first[1]; j <= last[1]; ++j)
+        for (std::int64_t k = first[2]; k <= last[2]; ++k) {
+          if (!seen.insert(Index{i, j, k}).second) continue;
+          const Vec3 q = lo + step * Vec3(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
+          double gap = HUGE_VAL;  // distance outside the nearest skin ball
+          balls.any_near(q, far + std::sqrt(2.0) * r_max, [&](int d) {
+            gap = std::min(gap, (c[d] - q).norm() - skin.ball_radius(d));
+            return gap < near;  // inside the band's inner edge: rejected, stop looking
+          });
+          if (gap >= near && gap <= far) kept.push_back({i, j, k});
+        }
+  }
+  std::sort(kept.begin(), kept.end());
+  for (const auto& [i, j, k] : kept)
+    out.push_back(point(lo + step * Vec3(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k))));
   return out;
 }
 

@@ -2,6 +2,8 @@
 // quadric: value, gradient, principal curvatures and local length scale.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -90,6 +92,29 @@ void compute_focus(const std::vector<Vec3>& c, const std::vector<double>& w, con
   }
 }
 
+// The precision bound (kMaxExtentRatio in skin_model.hpp): refused before any work is done.
+void check_extent(const std::vector<Vec3>& centers, const std::vector<double>& weights, double shrink) {
+  double extent = 0.0, r_min = HUGE_VAL;
+  std::size_t far = 0;
+  for (std::size_t i = 0; i < centers.size(); ++i) {
+    const double big_r = std::sqrt(weights[i]);
+    const double e = centers[i].cwiseAbs().maxCoeff() + big_r;
+    if (e > extent) {
+      extent = e;
+      far = i;
+    }
+    r_min = std::min(r_min, std::sqrt(shrink) * big_r);
+  }
+  if (!std::isfinite(extent) || !(extent <= kMaxExtentRatio * r_min)) {
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "atom %zu's ball reaches %.3g A from the origin, beyond the precision bound of %.0e times "
+                  "the smallest sphere-patch radius (%.3g A, so %.3g A here); move the molecule nearer the origin",
+                  far, extent, kMaxExtentRatio, r_min, kMaxExtentRatio * r_min);
+    throw std::invalid_argument(text);
+  }
+}
+
 }  // namespace
 
 void exact::focus(const std::vector<Vec3>& c, const std::vector<double>& w, const std::array<int, 4>& v, int k,
@@ -148,6 +173,7 @@ SkinModel::SkinModel(const std::vector<Vec3>& centers, const std::vector<double>
   }
   const int nb = static_cast<int>(m.centers.size());
   if (nb == 0) throw std::invalid_argument("no balls: every atom has radius 0 and the probe is 0");
+  check_extent(m.centers, m.weights, params.shrink);
 
   // Regular triangulation of the weighted centres, balls tagged with their index.
   std::vector<std::pair<cgal::Weighted_point, int>> pts;

@@ -26,6 +26,14 @@ struct SkinParameters {
   double shrink = 0.5;  // shrink factor s, 0 < s < 1
 };
 
+// The precision bound on the input: every ball (centre coordinate plus skin ball radius R) must
+// lie within kMaxExtentRatio times the smallest sphere-patch radius r_min = sqrt(s) R_min of the
+// origin, in each of x, y and z. Doubles then resolve every position to 2e-10 r_min or better,
+// which the skin's constructions and the mesher's tests need; beyond it (two atoms 1e7 A apart,
+// coordinates of 1e10) the constructor refuses the input at once. For atoms of 1 A or more with
+// the 1.4 A probe the bound is 2.4e6 A or more; PDB files cannot hold coordinates past 1e4 A.
+constexpr double kMaxExtentRatio = 1e6;
+
 // A mixed cell is identified by an index into SkinModel's arrays; its simplex has dim 0..3:
 // 0 sphere patch (atom), 1 edge (hyperboloid neck), 2 triangle (hyperboloid), 3 tetrahedron (concave sphere).
 using CellId = int;
@@ -34,7 +42,7 @@ class SkinModel {
  public:
   // Builds the regular triangulation and the mixed complex. centers and atom_radii are parallel.
   // Atoms of radius 0 with probe 0 have no ball and are dropped (counted in dropped_atoms()).
-  // Throws std::invalid_argument on bad parameters or no balls.
+  // Throws std::invalid_argument on bad parameters, no balls, or balls beyond kMaxExtentRatio.
   SkinModel(const std::vector<Vec3>& centers, const std::vector<double>& atom_radii,
             const SkinParameters& params = {});
   ~SkinModel();
