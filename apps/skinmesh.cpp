@@ -343,7 +343,20 @@ struct SurfaceOptions {
   std::string report_path;  // "" = no JSON report file
   skinmesh::surface::RubParameters rub;  // the mesher options (mesher_options.hpp)
   bool skip_self_intersection = false;  // --no-self-intersection-check
+  bool keep_failed = false;  // --keep-failed: write a mesh that fails its checks, as NAME.failed.EXT
 };
+
+// Exit code of `surface` when the mesh fails its own checks (not closed, not manifold, topology
+// other than the skin's, self-intersecting); with --keep-failed the mesh is kept all the same.
+constexpr int kExitMeshFailedChecks = 4;
+
+// Where --keep-failed writes a failed mesh: "mesh.off" -> "mesh.failed.off".
+std::string failed_mesh_path(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  const std::size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return path + ".failed";
+  return path.substr(0, dot) + ".failed" + path.substr(dot);
+}
 
 // Wall time of each phase, in seconds.
 struct SurfaceTimings {
@@ -369,6 +382,8 @@ struct SurfaceReport {
   SurfaceTimings seconds;
   double peak_memory_mb = 0.0;
   std::vector<std::string> warnings;
+  bool checks_passed = false;
+  std::string mesh_file;  // where the mesh was written; empty when it failed and was not kept
 };
 
 // --- checks ---
@@ -485,9 +500,15 @@ SurfaceReport make_surface_report(const SurfaceOptions& options, Progress& progr
   const skinmesh::surface::SurfaceMesh mesh = mesh_skin(options, model, report, progress);
   check_mesh(mesh, options, report, progress);
 
-  progress.begin("writing " + options.mesh_path);
-  skinmesh::io::write_surface_mesh(options.mesh_path, triangle_mesh_data(mesh));
-  report.seconds.write = progress.end();
+  // A mesh that fails its checks is not written under the asked name: kept only on request,
+  // under a name that says so.
+  report.checks_passed = mesh_is_sound(report);
+  if (report.checks_passed || options.keep_failed) {
+    report.mesh_file = report.checks_passed ? options.mesh_path : failed_mesh_path(options.mesh_path);
+    progress.begin("writing " + report.mesh_file);
+    skinmesh::io::write_surface_mesh(report.mesh_file, triangle_mesh_data(mesh));
+    report.seconds.write = progress.end();
+  }
 
   report.peak_memory_mb = skinmesh::apps::peak_memory_mb();
   return report;
@@ -559,6 +580,7 @@ Json surface_options_json(const SurfaceOptions& o) {
   j["output"] = o.mesh_path;
   j["report"] = o.report_path;
   j["self_intersection_check"] = !o.skip_self_intersection;
+  j["keep_failed"] = o.keep_failed;
   return j;
 }
 
@@ -582,6 +604,8 @@ Json surface_json(const SurfaceReport& r) {
       {"edges", q.topology.edges},
       {"euler_characteristic", q.topology.euler_characteristic},
       {"checks", checks_json(r)},
+      {"checks_passed", r.checks_passed},
+      {"mesh_file", r.mesh_file.empty() ? Json(nullptr) : Json(r.mesh_file)},
       {"shell_list", shell_list_json(r)},
       {"angles", angles_json(q)},
       {"max_edge_ratio", finite_or_null(q.max_edge_ratio)},
@@ -638,7 +662,9 @@ void print_surface_input_lines(const SurfaceReport& r, std::ostream& out) {
 }
 
 void print_shell_quality_lines(const SurfaceReport& r, std::ostream& out) {
-  label(out, "mesh") << r.options.mesh_path << ": " << r.quality.vertices << " vertices, "
+  label(out, "mesh") << (r.mesh_file.empty() ? r.options.mesh_path + " (not written: it fails its checks)"
+                                            : r.mesh_file + (r.checks_passed ? "" : " (FAILED its checks)"))
+                     << ": " << r.quality.vertices << " vertices, "
                      << r.quality.topology.triangles << " triangles, " << r.quality.topology.edges
                      << " edges\n";
   label(out, "shells") << r.topology.shells.size() << " (" << count_cavities(r.topology) << " cavities)";
@@ -724,9 +750,12 @@ int run_surface(const SurfaceOptions& options) {
   } else {
     print_surface_text(report, std::cout);
   }
-  // A broken mesh is still written (it helps to look at it) but must not pass unnoticed.
-  if (!mesh_is_sound(report)) {
-    std::cerr << kProgram << ": warning: the mesh fails its checks (see the report)\n";
+  if (!report.checks_passed) {
+    std::cerr << kProgram << ": error: " << options.input.path << ": the mesh fails its checks (see the report); "
+              << (report.mesh_file.empty() ? "not written (--keep-failed keeps it as " + failed_mesh_path(options.mesh_path) + ")"
+                                           : "kept as " + report.mesh_file)
+              << '\n';
+    return kExitMeshFailedChecks;
   }
   return 0;
 }
@@ -759,6 +788,8 @@ void add_surface_options(CLI::App& command, SurfaceOptions& options) {
   command.add_option("--report", options.report_path, "Also write the report as JSON to this file");
   command.add_flag("--no-self-intersection-check", options.skip_self_intersection,
                    "Skip the exact self-intersection test of the mesh (it takes a while on large meshes)");
+  command.add_flag("--keep-failed", options.keep_failed,
+                   "Write a mesh that fails its checks all the same, as NAME.failed.EXT (the exit code stays 4)");
 }
 
 void add_surface_command(CLI::App& app, Runner& selected) {
@@ -770,6 +801,8 @@ void add_surface_command(CLI::App& app, Runner& selected) {
   command->footer(
       "Formats: .off, .ply (binary), .stl (binary), .obj, .vtp (VTK XML with point data normal, "
       "local_length_scale and cell data shell). Lengths in Angstrom.\n"
+      "Exit code 4: the mesh fails its own checks (not closed, not manifold, topology other than the "
+      "skin's, self-intersecting); it is then not written unless --keep-failed.\n"
       "Example: skinmesh surface 2lzt.pqr -o 2lzt.vtp --report 2lzt.json");
   auto options = std::make_shared<SurfaceOptions>();
   skinmesh::apps::add_molecule_options(*command, options->input);
