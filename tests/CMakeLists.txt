@@ -28,9 +28,19 @@ set(SKINMESH_TEST_LIBS skinmesh_surface)
 skinmesh_test(test_surface_quality test_surface_quality.cpp)
 set(SKINMESH_TEST_LIBS skinmesh_surface skinmesh_io CGAL::CGAL)
 skinmesh_test(test_rub_mesher test_rub_mesher.cpp)
+# Random degenerate clusters, the inputs that failed before, and the coordinate bound.
+skinmesh_test(test_degenerate_clusters test_degenerate_clusters.cpp)
 # White-box: RubDelaunay reaches CGAL internals, so it is held against CGAL's public insertion.
 set(SKINMESH_TEST_LIBS skinmesh_surface CGAL::CGAL tsl::robin_map)
 skinmesh_test(test_rub_delaunay test_rub_delaunay.cpp)
 target_include_directories(test_rub_delaunay PRIVATE ${PROJECT_SOURCE_DIR}/surface/src)
 set(SKINMESH_TEST_LIBS skinmesh_volume skinmesh_surface skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 skinmesh_test(test_volume test_volume.cpp)
+
+# Exit codes of `skinmesh surface`: 0 for a sound mesh, 2 for coordinates beyond the precision
+# bound, 4 for a mesh that fails its checks (not written; kept as NAME.failed.EXT on request).
+add_test(NAME skinmesh_surface_exit_codes
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_surface_exit_codes.sh $<TARGET_FILE:skinmesh>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data ${PROJECT_SOURCE_DIR}/examples/gly.pqr
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli_surface_exit_codes)
+set_tests_properties(skinmesh_surface_exit_codes PROPERTIES TIMEOUT 300)
