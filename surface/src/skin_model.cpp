@@ -27,10 +27,10 @@ Key sorted_key(std::array<int, 4> k, int n) {
 // Focus z_X (point of aff(delta_X) with equal power to all vertices) and w_X = w_a - |z - c_a|^2.
 // Solved in coordinates relative to the first vertex to avoid cancellation; exactly (rationals,
 // rounded once) when the double system's condition exceeds kMaxCondition (fewer than about 10
-// correct digits: nearly flat simplices; nearly every simplex of a molecule stays in doubles). The mixed cells are built from these
-// foci, and a wrong focus of one sliver tetrahedron moves its neighbours' facet planes by
-// Angstroms, so that the cells no longer tile space (point location and segment crossings then
-// answer from the wrong quadric).
+// correct digits: nearly flat simplices; nearly every simplex of a molecule stays in doubles).
+// The mixed cells are built from these foci, and a wrong focus of one sliver tetrahedron moves
+// its neighbours' facet planes by Angstroms, so that the cells no longer tile space (point
+// location and segment crossings then answer from the wrong quadric).
 void compute_focus(const std::vector<Vec3>& c, const std::vector<double>& w, const Key& v, int k,
                    Vec3& z, double& wz, Vec3& axis) {
   const Vec3& ca = c[v[0]];
