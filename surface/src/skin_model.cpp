@@ -2,6 +2,8 @@
 // quadric: value, gradient, principal curvatures and local length scale.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -23,12 +25,25 @@ Key sorted_key(std::array<int, 4> k, int n) {
 }
 
 // Focus z_X (point of aff(delta_X) with equal power to all vertices) and w_X = w_a - |z - c_a|^2.
-// Solved in coordinates relative to the first vertex to avoid cancellation.
+// Solved in coordinates relative to the first vertex to avoid cancellation; exactly (rationals,
+// rounded once) when the double system's condition exceeds kMaxCondition (fewer than about 10
+// correct digits: nearly flat simplices; nearly every simplex of a molecule stays in doubles).
+// The mixed cells are built from these foci, and a wrong focus of one sliver tetrahedron moves
+// its neighbours' facet planes by Angstroms, so that the cells no longer tile space (point
+// location and segment crossings then answer from the wrong quadric).
 void compute_focus(const std::vector<Vec3>& c, const std::vector<double>& w, const Key& v, int k,
                    Vec3& z, double& wz, Vec3& axis) {
   const Vec3& ca = c[v[0]];
   Vec3 y = Vec3::Zero();
   axis = Vec3::Zero();
+  if (k == 0) {
+    z = ca;
+    wz = w[v[0]];
+    return;
+  }
+  // The edge vectors are exact to rounding (a difference of doubles is correctly rounded), so
+  // only the solve's conditioning decides.
+  bool ill = false;
   if (k == 1) {
     const Vec3 e = c[v[1]] - ca;
     const double l2 = e.squaredNorm();
@@ -41,6 +56,9 @@ void compute_focus(const std::vector<Vec3>& c, const std::vector<double>& w, con
     g << e1.dot(e1), e1.dot(e2), e1.dot(e2), e2.dot(e2);
     const Eigen::Vector2d rhs(0.5 * (e1.squaredNorm() + w[v[0]] - w[v[1]]),
                               0.5 * (e2.squaredNorm() + w[v[0]] - w[v[2]]));
+    // cond(G) is at most trace^2 / det.
+    const double det = e1.cross(e2).squaredNorm();
+    ill = ill || !(det * kMaxCondition > std::pow(g.trace(), 2));
     const Eigen::Vector2d ab = g.fullPivLu().solve(rhs);
     y = ab[0] * e1 + ab[1] * e2;
     axis = e1.cross(e2).normalized();
@@ -52,13 +70,79 @@ void compute_focus(const std::vector<Vec3>& c, const std::vector<double>& w, con
       m.row(i) = e.transpose();
       rhs[i] = 0.5 * (e.squaredNorm() + w[v[0]] - w[v[i + 1]]);
     }
+    // cond(M) is at most |M|_F^3 / |det M|.
+    ill = ill || !(std::abs(m.determinant()) * kMaxCondition > std::pow(m.norm(), 3));
     y = m.fullPivLu().solve(rhs);
   }
-  z = ca + y;
-  wz = w[v[0]] - y.squaredNorm();
+  if (!ill) {
+    z = ca + y;
+    wz = w[v[0]] - y.squaredNorm();
+    return;
+  }
+  exact::QVec qy;
+  exact::Q qw;
+  exact::focus(c, w, v, k, qy, qw);
+  z = exact::to_vec(exact::add(exact::qv(ca), qy));
+  wz = CGAL::to_double(qw);
+  if (k == 1) {
+    axis = exact::to_vec(exact::sub(exact::qv(c[v[1]]), exact::qv(ca))).normalized();
+  } else if (k == 2) {
+    const exact::QVec e1 = exact::sub(exact::qv(c[v[1]]), exact::qv(ca)), e2 = exact::sub(exact::qv(c[v[2]]), exact::qv(ca));
+    axis = exact::to_vec(exact::cross(e1, e2)).normalized();
+  }
+}
+
+// The precision bound (kMaxExtentRatio in skin_model.hpp): refused before any work is done.
+void check_extent(const std::vector<Vec3>& centers, const std::vector<double>& weights, double shrink) {
+  double extent = 0.0, r_min = HUGE_VAL;
+  std::size_t far = 0;
+  for (std::size_t i = 0; i < centers.size(); ++i) {
+    const double big_r = std::sqrt(weights[i]);
+    const double e = centers[i].cwiseAbs().maxCoeff() + big_r;
+    if (e > extent) {
+      extent = e;
+      far = i;
+    }
+    r_min = std::min(r_min, std::sqrt(shrink) * big_r);
+  }
+  if (!std::isfinite(extent) || !(extent <= kMaxExtentRatio * r_min)) {
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "atom %zu's ball reaches %.3g A from the origin, beyond the precision bound of %.0e times "
+                  "the smallest sphere-patch radius (%.3g A, so %.3g A here); move the molecule nearer the origin",
+                  far, extent, kMaxExtentRatio, r_min, kMaxExtentRatio * r_min);
+    throw std::invalid_argument(text);
+  }
 }
 
 }  // namespace
+
+void exact::focus(const std::vector<Vec3>& c, const std::vector<double>& w, const std::array<int, 4>& v, int k,
+                  QVec& y, Q& wx) {
+  const QVec ca = qv(c[v[0]]);
+  const Q wa(w[v[0]]);
+  QVec e[3];
+  Q rhs[3];
+  for (int i = 0; i < k; ++i) {
+    e[i] = sub(qv(c[v[i + 1]]), ca);
+    rhs[i] = (dot(e[i], e[i]) + wa - Q(w[v[i + 1]])) / Q(2);
+  }
+  if (k == 1) {
+    y = scaled(rhs[0] / dot(e[0], e[0]), e[0]);
+  } else if (k == 2) {
+    // y = al e1 + be e2 with the Gram system.
+    const Q g11 = dot(e[0], e[0]), g12 = dot(e[0], e[1]), g22 = dot(e[1], e[1]);
+    const Q det = g11 * g22 - g12 * g12;
+    const Q al = (rhs[0] * g22 - rhs[1] * g12) / det, be = (g11 * rhs[1] - g12 * rhs[0]) / det;
+    y = add(scaled(al, e[0]), scaled(be, e[1]));
+  } else {
+    // e_i . y = rhs_i: Cramer's rule, y = (r0 (e1 x e2) + r1 (e2 x e0) + r2 (e0 x e1)) / det.
+    const QVec c12 = cross(e[1], e[2]), c20 = cross(e[2], e[0]), c01 = cross(e[0], e[1]);
+    const Q det = dot(e[0], c12);
+    y = scaled(Q(1) / det, add(add(scaled(rhs[0], c12), scaled(rhs[1], c20)), scaled(rhs[2], c01)));
+  }
+  wx = wa - dot(y, y);
+}
 
 SkinModel::SkinModel(const std::vector<Vec3>& centers, const std::vector<double>& atom_radii,
                      const SkinParameters& params)
@@ -89,6 +173,7 @@ SkinModel::SkinModel(const std::vector<Vec3>& centers, const std::vector<double>
   }
   const int nb = static_cast<int>(m.centers.size());
   if (nb == 0) throw std::invalid_argument("no balls: every atom has radius 0 and the probe is 0");
+  check_extent(m.centers, m.weights, params.shrink);
 
   // Regular triangulation of the weighted centres, balls tagged with their index.
   std::vector<std::pair<cgal::Weighted_point, int>> pts;
