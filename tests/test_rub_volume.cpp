@@ -20,6 +20,7 @@
 #include "skinmesh/surface/skin_model.hpp"
 #include "skinmesh/surface/topology.hpp"
 #include "skinmesh/volume/volume.hpp"
+#include "test_rub_results.hpp"
 
 namespace sv = skinmesh::volume;
 using skinmesh::surface::RubResult;
@@ -28,24 +29,7 @@ using skinmesh::surface::Vec3;
 
 namespace {
 
-const std::string kMoleculeDir = std::string(SKINMESH_SHARED_DIR) + "/data/molecules/";
-
-// The mesher's whole result (surface and retained triangulation), once per molecule and probe.
-const RubResult& rub_of(const std::string& file, double probe) {
-  static std::map<std::pair<std::string, double>, std::unique_ptr<RubResult>> cache;
-  auto& slot = cache[{file, probe}];
-  if (!slot) {
-    const auto molecule = skinmesh::io::read_molecule(kMoleculeDir + file);
-    std::vector<Vec3> centres;
-    for (const auto& p : molecule.positions) centres.emplace_back(p[0], p[1], p[2]);
-    skinmesh::surface::SkinParameters skin_params;
-    skin_params.probe = probe;
-    const skinmesh::surface::SkinModel skin(centres, molecule.radii, skin_params);
-    const auto topology = skinmesh::surface::compute_topology(skin);
-    slot = std::make_unique<RubResult>(skinmesh::surface::rub_mesh(skin, topology));
-  }
-  return *slot;
-}
+using skinmesh::test::rub_of;
 
 sv::VolumeParameters rub_params(sv::CavityMode cavities = sv::CavityMode::separate) {
   sv::VolumeParameters p;

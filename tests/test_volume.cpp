@@ -42,6 +42,7 @@
 #include "skinmesh/surface/topology.hpp"
 #include "skinmesh/volume/tet_mesh_data.hpp"
 #include "skinmesh/volume/volume.hpp"
+#include "test_rub_results.hpp"
 
 namespace sv = skinmesh::volume;
 namespace fs = std::filesystem;
@@ -54,27 +55,8 @@ namespace {
 const std::string kMoleculeDir = std::string(SKINMESH_SHARED_DIR) + "/data/molecules/";
 constexpr double kPi = 3.14159265358979323846;
 
-// The surface mesher's whole result (mesh and retained triangulation), as mesh_volume takes it.
-RubResult mesh_atoms(const std::vector<Vec3>& centres, const std::vector<double>& radii, double probe) {
-  skinmesh::surface::SkinParameters skin_params;
-  skin_params.probe = probe;
-  const skinmesh::surface::SkinModel skin(centres, radii, skin_params);
-  const auto topology = skinmesh::surface::compute_topology(skin);
-  return skinmesh::surface::rub_mesh(skin, topology);
-}
-
-// Surface meshes are expensive; each molecule is meshed once per test program.
-const RubResult& rub_of(const std::string& file, double probe = 1.4) {
-  static std::map<std::pair<std::string, double>, std::unique_ptr<RubResult>> cache;
-  auto& slot = cache[{file, probe}];
-  if (!slot) {
-    const auto molecule = skinmesh::io::read_molecule(kMoleculeDir + file);
-    std::vector<Vec3> centres;
-    for (const auto& p : molecule.positions) centres.emplace_back(p[0], p[1], p[2]);
-    slot = std::make_unique<RubResult>(mesh_atoms(centres, molecule.radii, probe));
-  }
-  return *slot;
-}
+using skinmesh::test::mesh_atoms;
+using skinmesh::test::rub_of;
 
 // A hollow ball of atoms: its skin has an outer shell and one cavity shell.
 const RubResult& hollow_rub() {
