@@ -224,7 +224,7 @@ INSTANTIATE_TEST_SUITE_P(
                       "1_344_zigzag", "1_352_zigzag", "1_356_zigzag", "1_360_zigzag", "1_364_zigzag", "1_368_zigzag",
                       "1_384_zigzag", "1_396_zigzag", "1_40_zigzag", "1_4_zigzag", "1_60_zigzag", "1_64_zigzag",
                       "1_76_zigzag", "1_88_zigzag", "1_8_zigzag", "1_92_zigzag", "1_96_zigzag"),
-    [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+    [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 // Far coordinates: two atoms of radius 1 (smallest patch radius 2.4 A with the 1.4 A probe, so
 // the bound is 2.4e6 A) at distance d along x, or both near x = d.

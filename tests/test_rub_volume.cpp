@@ -182,11 +182,11 @@ INSTANTIATE_TEST_SUITE_P(
                       std::make_tuple("2lzt.pqr", 0.0, sv::CavityMode::separate),
                       std::make_tuple("2lzt.pqr", 0.0, sv::CavityMode::solvent),
                       std::make_tuple("2lzt.pqr", 0.0, sv::CavityMode::molecule)),
-    [](const auto& info) {
-      std::string name = std::get<0>(info.param);
+    [](const auto& p) {
+      std::string name = std::get<0>(p.param);
       name = name.substr(0, name.find('.'));
       std::replace(name.begin(), name.end(), '-', '_');
-      return name + (std::get<1>(info.param) == 0.0 ? "_probe0_" : "_") + sv::to_string(std::get<2>(info.param));
+      return name + (std::get<1>(p.param) == 0.0 ? "_probe0_" : "_") + sv::to_string(std::get<2>(p.param));
     });
 
 TEST(RubVolume, TwoLysozymeShellsAtProbeZero) {

@@ -205,7 +205,7 @@ class Improver {
     const int m = static_cast<int>(ring_tets.size());
     if (m < 3 || m > kMaxRing) return false;
     // Ring order: in each tet (a, b, x, y) listed with positive orientation, y follows x.
-    int next_of[kMaxRing][2];
+    int next_of[kMaxRing][2] = {};
     double old_worst = std::numeric_limits<double>::infinity();
     for (int k = 0; k < m; ++k) {
       const Tet& t = tets_[ring_tets[k]];
