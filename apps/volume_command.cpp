@@ -53,7 +53,7 @@ constexpr const char* kProgram = "skinmesh";
 struct CommonOptions {
   MoleculeInput input;
   // Names as typed; turned into VolumeParameters' enums by check_common.
-  std::string backend = "tetgen", cavities = "separate", outer = "sphere";
+  std::string backend = "rub", cavities = "separate", outer = "sphere";
   surface::RubParameters rub;  // the surface mesher's options
   VolumeParameters volume;
   std::string report_path;

@@ -482,7 +482,7 @@ TEST(VolumeBackends, TableListsEachBackendOnceByName) {
   }
   for (const char* name : {"tetgen", "cgal", "gmsh"}) EXPECT_EQ(names.count(name), 1u) << name;
   EXPECT_EQ(sv::backend_names().rfind("tetgen, cgal, gmsh", 0), 0u) << sv::backend_names();
-  EXPECT_EQ(sv::VolumeParameters{}.backend, sv::Backend::tetgen);
+  EXPECT_EQ(sv::VolumeParameters{}.backend, sv::Backend::rub);
 }
 
 TEST(VolumeBackends, UnknownNameIsRejectedWithTheValidNames) {

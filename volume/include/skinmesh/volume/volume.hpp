@@ -5,10 +5,12 @@
 // tetrahedral mesh with a molecule tet behind it and a solvent (or cavity) tet in front of it,
 // and no point is added on the surface unless VolumeParameters::allow_surface_steiner is set.
 // The backends (backends(): one table, see backend_table.cpp) mesh the same domain with the
-// same quality targets: TetGen (constrained Delaunay refinement of the surface plus the outer
-// boundary), CGAL Mesh_3 (Delaunay refinement with the surface protected; see
-// cgal_backend.cpp for how) and gmsh's HXT (Delaunay refinement and gmsh's optimizer inside
-// the kept surface). Each runs in a forked child process, so that its crash is an error.
+// same quality targets: rub, the default (Delaunay refinement of the surface mesher's retained
+// triangulation, then sliver removal; rub_backend.cpp), TetGen (constrained Delaunay refinement
+// of the surface plus the outer boundary), CGAL Mesh_3 (Delaunay refinement with the surface
+// protected; see cgal_backend.cpp for how) and gmsh's HXT (Delaunay refinement and gmsh's
+// optimizer inside the kept surface). The three libraries run in a forked child process, so
+// that their crash is an error.
 //
 // Markers and orientations follow ../shared/docs/mesh-conventions.md.
 #pragma once
@@ -67,7 +69,7 @@ std::string backend_names(const std::string& separator = ", ");
 
 // Every knob of the stage, with its default; the `volume` and `compare` commands mirror them.
 struct VolumeParameters {
-  Backend backend = Backend::tetgen;
+  Backend backend = Backend::rub;
   CavityMode cavities = CavityMode::separate;
   OuterShape outer_shape = OuterShape::sphere;
 
@@ -235,7 +237,7 @@ struct VolumeResult {
   ConformityReport conformity;
   std::vector<TargetCheck> targets;
   DomainInfo domain;
-  Backend backend = Backend::tetgen;
+  Backend backend = Backend::rub;
   std::string backend_settings;  // e.g. the TetGen switches used
   std::vector<std::pair<std::string, double>> backend_phases;  // wall time per backend step, s
   std::vector<std::string> warnings;
