@@ -17,7 +17,7 @@
 #include <string>
 
 #include "backends.hpp"
-#include "isolated_call.hpp"
+#include "skinmesh/volume/isolated_call.hpp"
 
 namespace skinmesh::volume::detail {
 
