@@ -33,6 +33,7 @@
 #include "progress.hpp"
 #include "size_guard.hpp"
 #include "stopwatch.hpp"
+#include "surface_pipeline.hpp"
 #include "volume_command.hpp"
 #include "skinmesh/io/molecule.hpp"
 #include "skinmesh/io/surface_mesh_io.hpp"
@@ -451,22 +452,30 @@ std::function<void(std::size_t, std::size_t, std::size_t)> meshing_progress(cons
   };
 }
 
-skinmesh::surface::SurfaceMesh mesh_skin(const SurfaceOptions& options,
-                                         const skinmesh::surface::SkinModel& model,
+// The molecule's skin model, topology and surface mesh (surface_pipeline.hpp), with the figures
+// the report quotes; a run too large for the machine is refused before the topology.
+skinmesh::surface::SurfaceMesh mesh_skin(const SurfaceOptions& options, const skinmesh::io::Molecule& molecule,
                                          SurfaceReport& report, Progress& progress) {
-  const std::string phase = "meshing the surface";
   skinmesh::surface::RubParameters params = options.rub;
-  params.progress = meshing_progress(phase, options.output.quiet);
-  skinmesh::apps::check_run_size(model, params, nullptr, options.force);
-  progress.begin(phase);
-  skinmesh::surface::RubResult result = skinmesh::surface::rub_mesh(model, report.topology, params);
-  report.seconds.meshing = progress.end();
-  report.mesher = result.stats;
-  for (const std::string& warning : result.warnings) {
+  params.progress = meshing_progress("meshing the surface", options.output.quiet);
+  skinmesh::apps::SurfacePipelineHooks hooks;
+  hooks.progress = &progress;
+  hooks.check_model = [&](const skinmesh::surface::SkinModel& model) {
+    skinmesh::apps::check_run_size(model, params, nullptr, options.force);
+  };
+  skinmesh::apps::SkinSurface surface =
+      skinmesh::apps::mesh_molecule_surface(molecule, options.input.skin_parameters(), params, hooks);
+  report.atoms_with_ball = surface.balls;
+  report.topology = std::move(surface.topology);
+  report.seconds.model = surface.seconds.model;
+  report.seconds.topology = surface.seconds.topology;
+  report.seconds.meshing = surface.seconds.mesh;
+  report.mesher = surface.rub.stats;
+  for (const std::string& warning : surface.rub.warnings) {
     if (!options.output.quiet) std::cerr << kProgram << ": warning: " << warning << '\n';
     report.warnings.push_back(warning);
   }
-  return std::move(result.mesh);  // the sample Delaunay triangulation is for the volume stage
+  return std::move(surface.rub.mesh);  // the sample Delaunay triangulation is for the volume stage
 }
 
 void check_mesh(const skinmesh::surface::SurfaceMesh& mesh, const SurfaceOptions& options,
@@ -491,17 +500,7 @@ SurfaceReport make_surface_report(const SurfaceOptions& options, Progress& progr
   report.atoms_read = molecule.size();
   report.warnings = molecule.warnings;
 
-  progress.begin("building the skin model");
-  const skinmesh::surface::SkinModel model =
-      build_skin_model(molecule, atom_centres(molecule), options.input.skin_parameters());
-  report.seconds.model = progress.end();
-  report.atoms_with_ball = model.num_balls();
-
-  progress.begin("computing the topology");
-  report.topology = skinmesh::surface::compute_topology(model);
-  report.seconds.topology = progress.end();
-
-  const skinmesh::surface::SurfaceMesh mesh = mesh_skin(options, model, report, progress);
+  const skinmesh::surface::SurfaceMesh mesh = mesh_skin(options, molecule, report, progress);
   check_mesh(mesh, options, report, progress);
 
   // A mesh that fails its checks is not written under the asked name: kept only on request,

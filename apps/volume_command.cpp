@@ -32,6 +32,7 @@
 #include "skinmesh/volume/report.hpp"
 #include "skinmesh/volume/tet_mesh_data.hpp"
 #include "skinmesh/volume/volume.hpp"
+#include "surface_pipeline.hpp"
 
 #ifndef SKINMESH_VERSION
 #error "SKINMESH_VERSION must be defined by the build (apps/CMakeLists.txt)"
@@ -87,19 +88,16 @@ SurfaceStage make_surface(const CommonOptions& options, Progress& progress) {
   stage.seconds_read = progress.end();
   if (!options.quiet) print_warnings(stage.molecule, kProgram);
 
-  progress.begin("building the skin model");
-  const surface::SkinModel model =
-      build_skin_model(stage.molecule, atom_centres(stage.molecule), options.input.skin_parameters());
-  stage.seconds_model = progress.end();
-  check_run_size(model, options.rub, &options.volume, options.force);
-
-  progress.begin("computing the topology");
-  const surface::SkinTopology topology = surface::compute_topology(model);
-  stage.seconds_topology = progress.end();
-
-  progress.begin("meshing the surface");
-  stage.rub = surface::rub_mesh(model, topology, options.rub);
-  stage.seconds_surface = progress.end();
+  SurfacePipelineHooks hooks;
+  hooks.progress = &progress;
+  hooks.check_model = [&](const surface::SkinModel& model) {
+    check_run_size(model, options.rub, &options.volume, options.force);
+  };
+  SkinSurface surface = mesh_molecule_surface(stage.molecule, options.input.skin_parameters(), options.rub, hooks);
+  stage.rub = std::move(surface.rub);
+  stage.seconds_model = surface.seconds.model;
+  stage.seconds_topology = surface.seconds.topology;
+  stage.seconds_surface = surface.seconds.mesh;
   // A shell the mesher could not seed or close would be meshed around silently otherwise.
   if (!options.quiet)
     for (const std::string& w : stage.rub.warnings) std::cerr << kProgram << ": warning: surface: " << w << '\n';

@@ -1,0 +1,52 @@
+#include "surface_pipeline.hpp"
+
+#include <string>
+#include <vector>
+
+#include "molecule_input.hpp"
+#include "stopwatch.hpp"
+
+namespace skinmesh::apps {
+
+namespace {
+
+// Times one phase, on the progress line when there is one.
+class Phase {
+ public:
+  Phase(Progress* progress, const std::string& name) : progress_(progress) {
+    if (progress_ != nullptr) progress_->begin(name);
+  }
+  double end() {
+    const double seconds = clock_.seconds();
+    return progress_ != nullptr ? progress_->end() : seconds;
+  }
+
+ private:
+  Progress* progress_;
+  Stopwatch clock_;
+};
+
+}  // namespace
+
+SkinSurface mesh_molecule_surface(const io::Molecule& molecule, const surface::SkinParameters& skin,
+                                  const surface::RubParameters& rub, const SurfacePipelineHooks& hooks) {
+  SkinSurface result;
+  const std::vector<surface::Vec3> centres = atom_centres(molecule);
+
+  Phase model_phase(hooks.progress, "building the skin model");
+  const surface::SkinModel model = build_skin_model(molecule, centres, skin);
+  result.seconds.model = model_phase.end();
+  result.balls = model.num_balls();
+  if (hooks.check_model) hooks.check_model(model);
+
+  Phase topology_phase(hooks.progress, "computing the topology");
+  result.topology = surface::compute_topology(model);
+  result.seconds.topology = topology_phase.end();
+
+  Phase mesh_phase(hooks.progress, "meshing the surface");
+  result.rub = surface::rub_mesh(model, result.topology, rub);
+  result.seconds.mesh = mesh_phase.end();
+  return result;
+}
+
+}  // namespace skinmesh::apps

@@ -1,0 +1,41 @@
+// The surface pipeline every program runs: molecule -> skin model -> topology -> RUB surface,
+// each phase timed (and shown as a progress line when asked).
+#pragma once
+
+#include <cstddef>
+#include <functional>
+
+#include "progress.hpp"
+#include "skinmesh/io/molecule.hpp"
+#include "skinmesh/surface/rub_mesher.hpp"
+#include "skinmesh/surface/skin_model.hpp"
+#include "skinmesh/surface/topology.hpp"
+
+namespace skinmesh::apps {
+
+struct SurfacePipelineSeconds {
+  double model = 0.0, topology = 0.0, mesh = 0.0;
+  double total() const { return model + topology + mesh; }
+};
+
+struct SkinSurface {
+  std::size_t balls = 0;  // atoms with a skin ball (SkinModel::num_balls)
+  surface::SkinTopology topology;
+  surface::RubResult rub;  // the mesh, with the mesher's retained triangulation and warnings
+  SurfacePipelineSeconds seconds;
+};
+
+struct SurfacePipelineHooks {
+  // Shows "building the skin model", "computing the topology", "meshing the surface"; may be
+  // null (the phases are timed all the same).
+  Progress* progress = nullptr;
+  // Called with the model before any further work (e.g. size_guard's check_run_size); may throw.
+  std::function<void(const surface::SkinModel&)> check_model;
+};
+
+// Builds the skin model of the molecule's atoms (build_skin_model: no ball is an InputError),
+// its topology and the RUB mesh of its surface. The model is gone when this returns.
+SkinSurface mesh_molecule_surface(const io::Molecule& molecule, const surface::SkinParameters& skin,
+                                  const surface::RubParameters& rub, const SurfacePipelineHooks& hooks = {});
+
+}  // namespace skinmesh::apps
