@@ -56,7 +56,7 @@
 #include "skinmesh/surface/rub_mesher.hpp"
 #include "skinmesh/surface/skin_model.hpp"
 #include "skinmesh/surface/topology.hpp"
-#include "skinmesh/volume/report.hpp"
+#include "skinmesh/volume/report_json.hpp"
 #include "skinmesh/volume/volume.hpp"
 #include "stopwatch.hpp"
 

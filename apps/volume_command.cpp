@@ -30,6 +30,7 @@
 #include "skinmesh/surface/skin_model.hpp"
 #include "skinmesh/surface/topology.hpp"
 #include "skinmesh/volume/report.hpp"
+#include "skinmesh/volume/report_json.hpp"
 #include "skinmesh/volume/tet_mesh_data.hpp"
 #include "skinmesh/volume/volume.hpp"
 #include "surface_pipeline.hpp"

@@ -1,5 +1,5 @@
 // JSON form of the volume stage's parameters and result.
-#include "skinmesh/volume/report.hpp"
+#include "skinmesh/volume/report_json.hpp"
 
 namespace skinmesh::volume {
 
