@@ -20,7 +20,7 @@ target_link_libraries(skinmesh_app_common
   PUBLIC skinmesh_io skinmesh_surface skinmesh_volume ${SKINMESH_CLI11} nlohmann_json::nlohmann_json
   PRIVATE skinmesh_warnings)
 
-add_executable(skinmesh skinmesh.cpp volume_command.cpp)
+add_executable(skinmesh skinmesh.cpp volume_command.cpp compare_backends.cpp)
 target_link_libraries(skinmesh PRIVATE
   skinmesh_app_common skinmesh_io skinmesh_surface skinmesh_volume
   ${SKINMESH_CLI11} nlohmann_json::nlohmann_json skinmesh_warnings)

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_checks.hpp"
+#include "compare_backends.hpp"
 #include "mesher_options.hpp"
 #include "molecule_input.hpp"
 #include "output_paths.hpp"
@@ -208,7 +209,7 @@ std::string cell(double value, int precision) {
 }
 
 // Rows of the side-by-side table: label and one text per backend run.
-void print_table(std::ostream& out, const std::vector<volume::BackendRun>& runs) {
+void print_table(std::ostream& out, const std::vector<BackendRun>& runs) {
   std::vector<std::pair<std::string, std::vector<std::string>>> rows;
   auto row = [&](const std::string& name, auto value) {
     std::vector<std::string> cells;
@@ -264,7 +265,7 @@ int run_compare(const CompareOptions& options) {
   Progress progress(kProgram, o.quiet);
   const SurfaceStage stage = make_surface(o, progress);
   progress.begin("meshing the volume with " + volume::backend_names());
-  const std::vector<volume::BackendRun> runs = volume::compare_backends(stage.rub, o.volume);
+  const std::vector<BackendRun> runs = compare_backends(stage.rub, o.volume);
   progress.end();
 
   const std::string svg = svg_output_path(options);

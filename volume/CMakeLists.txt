@@ -30,7 +30,6 @@ add_library(skinmesh_volume
   src/finish_mesh.cpp
   src/conformity.cpp
   src/quality.cpp
-  src/compare_backends.cpp
   src/to_tet_mesh_data.cpp
   src/report_json.cpp
   src/report_text.cpp

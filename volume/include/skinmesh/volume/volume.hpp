@@ -272,17 +272,4 @@ ConformityReport check_conformity(const VolumeMesh& mesh, const surface::Surface
 std::vector<TargetCheck> check_targets(const VolumeMesh& mesh, const TetQuality& quality,
                                        const VolumeParameters& params);
 
-// Benchmark: every backend of the table (or those listed) on the same surface with the same
-// targets, one after the other; a backend that fails is reported in its run, the others still
-// run.
-struct BackendRun {
-  Backend backend = Backend::tetgen;
-  bool ok = false;
-  std::string error;      // when !ok
-  VolumeResult result;    // when ok
-  double seconds = 0.0;   // wall time of mesh_volume
-};
-std::vector<BackendRun> compare_backends(const surface::RubResult& rub, const VolumeParameters& params,
-                                         const std::vector<Backend>& which = {});
-
 }  // namespace skinmesh::volume
