@@ -26,7 +26,9 @@ target_link_libraries(skinmesh PRIVATE
   ${SKINMESH_CLI11} nlohmann_json::nlohmann_json skinmesh_warnings)
 target_compile_definitions(skinmesh PRIVATE SKINMESH_VERSION="${PROJECT_VERSION}")
 
-add_executable(skinmesh_bench benchmark.cpp)
+# One source a table (bench/*_table.cpp), what they share, and the goals in one table (goals.hpp).
+add_executable(skinmesh_bench bench/main.cpp bench/common.cpp bench/cgal_skin.cpp bench/model_table.cpp
+  bench/mesh_table.cpp bench/volume_table.cpp)
 target_link_libraries(skinmesh_bench PRIVATE
   skinmesh_app_common skinmesh_io skinmesh_surface skinmesh_volume
   ${SKINMESH_CLI11} nlohmann_json::nlohmann_json CGAL::CGAL skinmesh_warnings)
