@@ -134,4 +134,7 @@ void SkinModel::Impl::for_each_facet(CellId c, const Vec3& x, Visit&& visit) con
   for (int j = facet_begin[c]; j < facet_begin[c + 1]; ++j) visit(facets[j].neighbor, facets[j].plane, facets[j].side);
 }
 
+// The implementation behind a model, for the library's algorithms (topology.cpp).
+inline const SkinModel::Impl& model_impl(const SkinModel& model) { return *model.impl_; }
+
 }  // namespace skinmesh::surface

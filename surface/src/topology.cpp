@@ -120,7 +120,7 @@ FlatComplex flat_complex(const SkinModel::Impl& m) {
 // Body component of a point on the skin: the touching ball's centre p lies in delta_X and in one
 // of the balls of X; that ball's component is the point's.
 int surface_point_component(const SkinModel& skin, const Vec3& x, CellId c, const std::vector<int>& ball_comp) {
-  const auto& m = skin.impl();
+  const auto& m = model_impl(skin);
   const int k = m.dim(c);
   const Vec3 p = m.focus[c] + m.par(c, k, x - m.focus[c]) / (1.0 - m.params.shrink);
   int best = m.verts[c][0];
@@ -153,7 +153,7 @@ Vec3 clip_to_box(const Vec3& p, const Vec3& target, const std::array<Vec3, 2>& b
 }  // namespace
 
 SkinTopology compute_topology(const SkinModel& skin) {
-  const auto& m = skin.impl();
+  const auto& m = model_impl(skin);
   const int nb = static_cast<int>(m.centers.size());
   SkinTopology topo;
   UnionFind body(nb);

@@ -103,10 +103,10 @@ class SkinModel {
   // Axis-aligned bounding box of the balls (skin ball radius), min and max corners.
   std::array<Vec3, 2> bounding_box() const;
 
-  struct Impl;
-  const Impl& impl() const { return *impl_; }
+  struct Impl;  // skin_model_impl.hpp, the library's own
 
  private:
+  friend const Impl& model_impl(const SkinModel& model);
   std::unique_ptr<Impl> impl_;
 };
 
