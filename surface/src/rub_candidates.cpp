@@ -55,7 +55,7 @@ bool restricted_crossing(const State& st, const DT::Facet& f, double reach_facto
   for (int i = 0; i < 4; ++i) {
     if (i == f.second) continue;
     const int info = f.first->vertex(i)->info();
-    if (info < 0) return false;  // a far point: never part of the skin
+    if (!is_sample(info)) return false;  // a far or scaffold point: never part of the skin
     id[n++] = info;
   }
   // Sorted ids: the same triangle seen from either cell is computed bit for bit alike.
@@ -125,7 +125,7 @@ void extract_candidate_triangles(State& st, DT::Vertex_handle v) {
     bool near[4];
     for (int j = 0; j < 4; ++j) {
       const DT::Vertex_handle x = c->vertex(j);
-      near[j] = j != iv && !st.is_far(x) && CGAL::squared_distance(x->point(), pv) < reach2;
+      near[j] = j != iv && is_sample(x->info()) && CGAL::squared_distance(x->point(), pv) < reach2;
     }
     for (int i = 0; i < 4; ++i) {
       const DT::Facet f(c, i);

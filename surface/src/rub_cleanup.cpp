@@ -48,14 +48,16 @@ std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& 
   for (auto c = st.dt.finite_cells_begin(); c != st.dt.finite_cells_end(); ++c) {
     int info[4];
     for (int k = 0; k < 4; ++k) info[k] = c->vertex(k)->info();
-    std::array<int, 4> t;  // scaffold point k (info -2 - k) is vertex n_samples + k
+    std::array<int, 4> t;  // samples first, then scaffold point k as n_samples + k, then the corners
     for (int k = 0; k < 4; ++k) {
-      t[k] = info[k] >= 0 ? info[k] : info[k] <= -2 ? n_samples + (-2 - info[k]) : far_index(st, c->vertex(k));
+      t[k] = is_sample(info[k])     ? info[k]
+             : is_scaffold(info[k]) ? n_samples + scaffold_index(info[k])
+                                    : far_index(st, c->vertex(k));
     }
     tetrahedra.push_back(t);  // CGAL's cells are positively oriented
     for (int i = 0; i < 4; ++i) {
       const int a = info[(i + 1) & 3], b = info[(i + 2) & 3], d = info[(i + 3) & 3];
-      if (a < 0 || b < 0 || d < 0) continue;  // far or scaffold points: not on the skin
+      if (!is_sample(a) || !is_sample(b) || !is_sample(d)) continue;  // not on the skin
       const DT::Cell_handle n = c->neighbor(i);
       if (!st.dt.is_infinite(n) && &*n < &*c) continue;
       const double bound = edge_factor * std::min({s.rho[a], s.rho[b], s.rho[d]});

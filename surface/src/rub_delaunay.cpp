@@ -58,7 +58,7 @@ DT::Vertex_handle insert_sample(State& st, const Vec3& x, CellId cell, DT::Cell_
     for (int i = 0; i < 4; ++i) {
       if (i == f.second) continue;
       const int info = f.first->vertex(i)->info();
-      far |= info < 0;
+      far |= !is_sample(info);
       id[n++] = info;
     }
     if (!far) remove_candidate(st, tri_key(id[0], id[1], id[2]));

@@ -44,7 +44,7 @@ void insert_far_points(State& st) {
   for (int i = 0; i < 8; ++i) {
     const Vec3 p = c + r * Vec3(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1);
     st.far_vertices[i] = st.dt.insert(point(p));
-    st.far_vertices[i]->info() = -1;
+    st.far_vertices[i]->info() = kFarCorner;
   }
 }
 

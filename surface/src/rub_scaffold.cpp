@@ -121,7 +121,7 @@ void insert_scaffold(State& st) {
     hint = v->cell();
     if (st.dt.number_of_vertices() == before) continue;  // a centre given twice
     const int k = static_cast<int>(sc.pos.size());
-    v->info() = -2 - k;
+    v->info() = scaffold_info(k);
     sc.pos.push_back(vec(p));
     sc.grid.add(k, sc.pos.back());
   }

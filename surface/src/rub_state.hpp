@@ -19,7 +19,16 @@
 namespace skinmesh::surface::rub {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+// Vertex info: what a vertex of the mesher's triangulation is (the accessors below).
 using Vb = CGAL::Triangulation_vertex_base_with_info_3<int, K>;
+
+// A sample has its index (>= 0) as info; a corner of the bounding cube kFarCorner; scaffold
+// point k the info scaffold_info(k) = -2 - k. Only samples lie on the skin.
+constexpr int kFarCorner = -1;
+inline bool is_sample(int info) { return info >= 0; }
+inline bool is_scaffold(int info) { return info <= -2; }
+inline int scaffold_info(int k) { return -2 - k; }
+inline int scaffold_index(int info) { return -2 - info; }
 // Cell info: bit i set when facet i is a candidate triangle (kept in both cells of the facet),
 // so the hot path asks the triangulation, not a hash map, whether a facet is a candidate.
 struct FacetMarks {
@@ -263,7 +272,7 @@ struct State {
   DT dt;
   Samples samples;
   Scaffold scaffold;
-  std::array<DT::Vertex_handle, 8> far_vertices;  // the bounding cube's corners (info -1)
+  std::array<DT::Vertex_handle, 8> far_vertices;  // the bounding cube's corners (kFarCorner)
   // The candidate triangles S_i: marked in the cells of the triangulation (facet_marked) and
   // listed at each of their edges (an open-addressing map: one cache line a lookup).
   tsl::robin_map<EdgeKey, EdgeTriangles, EdgeListHash> edge_triangles;
@@ -278,8 +287,6 @@ struct State {
   // The edge lists are the mesher's largest table after the triangulation: at robin_map's
   // default 0.5 load a mesh of 600 k edges needs 2^21 buckets, at 0.75 it needs 2^20 (40 MB).
   State(const SkinModel& s, const RubParameters& p) : skin(s), params(p) { edge_triangles.max_load_factor(0.75f); }
-  // Far points (info -1) and scaffold points (info -2 - index) are not samples.
-  bool is_far(DT::Vertex_handle v) const { return v->info() < 0; }
 };
 
 // Either side's bit: a new cell next to a surviving one does not have the mark yet.
