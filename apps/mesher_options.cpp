@@ -4,34 +4,46 @@
 #include <string>
 
 #include "cli_checks.hpp"
+#include "skinmesh/surface/rub_limits.hpp"
 
 namespace skinmesh::apps {
 
 void add_mesher_options(CLI::App& command, surface::RubParameters& params) {
+  using surface::bound_text;
+  const std::string max_epsilon = bound_text(surface::kMaxEpsilon);
   command
       .add_option("--epsilon", params.epsilon,
                   "Sampling density: every skin point lies within epsilon times the local length "
-                  "scale of a vertex; 0 < epsilon < 0.279 (smaller = finer mesh)")
-      ->check(number_check([](double v) { return v > 0.0 && v < 0.279; }, "(0,0.279)",
-                           "must be strictly between 0 and 0.279"))
+                  "scale of a vertex; 0 < epsilon < " + max_epsilon + " (smaller = finer mesh)")
+      ->check(number_check([](double v) { return v > 0.0 && v < surface::kMaxEpsilon; }, "(0," + max_epsilon + ")",
+                           "must be strictly between 0 and " + max_epsilon))
       ->capture_default_str();
   command
       .add_option("--gamma", params.gamma,
                   "Radius factor of the mesher's empty balls; 0 < gamma <= epsilon / (1 + epsilon)")
       ->check(positive())
       ->capture_default_str();
+  const std::string factor_range = bound_text(surface::kMinPlacementFactor) + " < factor <= " +
+                                   bound_text(surface::kMaxPlacementFactor);
   command
       .add_option("--placement-factor", params.placement_factor,
                   "New points at this multiple of the gamma-ball crossing's distance from a front edge "
-                  "(the paper's (1 + sqrt 3)/2); 1 < factor <= 3, nearer 1 = denser mesh")
-      ->check(number_check([](double v) { return v > 1.0 && v <= 3.0; }, "(1,3]", "must satisfy 1 < factor <= 3"))
+                  "(the paper's (1 + sqrt 3)/2); " + factor_range + ", nearer 1 = denser mesh")
+      ->check(number_check(
+          [](double v) { return v > surface::kMinPlacementFactor && v <= surface::kMaxPlacementFactor; },
+          "(" + bound_text(surface::kMinPlacementFactor) + "," + bound_text(surface::kMaxPlacementFactor) + "]",
+          "must satisfy " + factor_range))
       ->capture_default_str();
+  const std::string min_clearance = bound_text(surface::kMinScaffoldClearance);
+  const std::string clearance_range = min_clearance + " <= c <= " + bound_text(surface::kMaxScaffoldClearance);
   command
       .add_option("--scaffold-clearance", params.scaffold_clearance,
                   "Least distance, in local length scales, a sample keeps from the scaffold points (atom "
                   "centres, solvent lattice) the mesher puts into its triangulation; nearer, and it meshes "
-                  "again without them (0.6 = what the guarantee needs; 0.6 <= c <= 10)")
-      ->check(number_check([](double v) { return v >= 0.6 && v <= 10.0; }, "[0.6,10]", "must satisfy 0.6 <= c <= 10"))
+                  "again without them (" + min_clearance + " = what the guarantee needs; " + clearance_range + ")")
+      ->check(number_check(
+          [](double v) { return v >= surface::kMinScaffoldClearance && v <= surface::kMaxScaffoldClearance; },
+          "[" + min_clearance + "," + bound_text(surface::kMaxScaffoldClearance) + "]", "must satisfy " + clearance_range))
       ->capture_default_str();
   command.add_flag(
       "--no-scaffold", [&params](std::int64_t) { params.scaffold = false; },

@@ -11,22 +11,25 @@
 #include <utility>
 
 #include "rub_state.hpp"
+#include "skinmesh/surface/rub_limits.hpp"
 
 namespace skinmesh::surface {
 
 void validate(const RubParameters& p) {
-  if (!(p.epsilon > 0.0 && p.epsilon < 0.279))
-    throw std::invalid_argument("epsilon must satisfy 0 < epsilon < 0.279 (homeomorphism theorem), got " +
-                                std::to_string(p.epsilon));
+  if (!(p.epsilon > 0.0 && p.epsilon < kMaxEpsilon))
+    throw std::invalid_argument("epsilon must satisfy 0 < epsilon < " + bound_text(kMaxEpsilon) +
+                                " (homeomorphism theorem), got " + std::to_string(p.epsilon));
   if (!(p.gamma > 0.0 && p.gamma <= p.epsilon / (1.0 + p.epsilon) + 1e-12))
     throw std::invalid_argument("gamma must satisfy 0 < gamma <= epsilon/(1+epsilon) = " +
                                 std::to_string(p.epsilon / (1.0 + p.epsilon)) + " (sampling theorem), got " +
                                 std::to_string(p.gamma));
-  if (!(p.scaffold_clearance >= 0.6 && p.scaffold_clearance <= 10.0))
-    throw std::invalid_argument("scaffold clearance must satisfy 0.6 <= clearance <= 10, got " +
+  if (!(p.scaffold_clearance >= kMinScaffoldClearance && p.scaffold_clearance <= kMaxScaffoldClearance))
+    throw std::invalid_argument("scaffold clearance must satisfy " + bound_text(kMinScaffoldClearance) +
+                                " <= clearance <= " + bound_text(kMaxScaffoldClearance) + ", got " +
                                 std::to_string(p.scaffold_clearance));
-  if (!(p.placement_factor > 1.0 && p.placement_factor <= 3.0))
-    throw std::invalid_argument("placement factor must satisfy 1 < factor <= 3, got " + std::to_string(p.placement_factor));
+  if (!(p.placement_factor > kMinPlacementFactor && p.placement_factor <= kMaxPlacementFactor))
+    throw std::invalid_argument("placement factor must satisfy " + bound_text(kMinPlacementFactor) + " < factor <= " +
+                                bound_text(kMaxPlacementFactor) + ", got " + std::to_string(p.placement_factor));
 }
 
 namespace rub {
