@@ -26,7 +26,16 @@ set(SKINMESH_TEST_LIBS skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOX
 skinmesh_test(test_surface_io test_surface_io.cpp)
 set(SKINMESH_TEST_LIBS skinmesh_surface)
 skinmesh_test(test_surface_quality test_surface_quality.cpp)
-set(SKINMESH_TEST_LIBS skinmesh_surface skinmesh_io CGAL::CGAL)
+# What the mesher tests share (tests/support): inputs, an independent mesh analysis, the
+# property checks of one mesh, meshing in a child with a deadline (volume's run_isolated),
+# CGAL's skin mesher.
+add_library(skinmesh_test_support STATIC support/rub_checks.cpp)
+target_include_directories(skinmesh_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(skinmesh_test_support
+  PUBLIC skinmesh_surface skinmesh_io CGAL::CGAL GTest::gtest
+  PRIVATE skinmesh_volume skinmesh_warnings)
+target_compile_definitions(skinmesh_test_support PRIVATE SKINMESH_SHARED_DIR="${SKINMESH_SHARED_DIR}")
+set(SKINMESH_TEST_LIBS skinmesh_test_support skinmesh_surface skinmesh_io CGAL::CGAL)
 skinmesh_test(test_rub_mesher test_rub_mesher.cpp)
 # Random degenerate clusters, the inputs that failed before, and the coordinate bound.
 skinmesh_test(test_degenerate_clusters test_degenerate_clusters.cpp)
