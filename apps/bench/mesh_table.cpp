@@ -350,12 +350,20 @@ void check_named_molecule(const MeshRow& row, GoalCheck& goal) {
   goal.detail = text;
 }
 
+// A whole number with thousands separators, as the goals print it: 200000 -> "200,000".
+std::string with_separators(double value) {
+  std::string digits = std::to_string(static_cast<long long>(std::llround(value)));
+  for (int at = static_cast<int>(digits.size()) - 3; at > 0; at -= 3) digits.insert(static_cast<std::size_t>(at), ",");
+  return digits;
+}
+
 MeshGoalChecks check_mesh_goals(const std::vector<MeshRow>& rows) {
   MeshGoalChecks goals;
   check_every_molecule(rows, goals);
   goals.small.detail = std::string(kMeshGoals.small_molecule) + " not in this run";
   goals.large.detail = std::string(kMeshGoals.large_molecule) + " not in this run";
-  goals.rate.detail = "no mesh of >= 200,000 triangles in this run";
+  const std::string rate_triangles = with_separators(kMeshGoals.rate_triangles);
+  goals.rate.detail = "no mesh of >= " + rate_triangles + " triangles in this run";
   std::string rate_detail;
   for (const MeshRow& row : rows) {
     if (row.name == kMeshGoals.small_molecule) check_named_molecule(row, goals.small);
@@ -370,9 +378,9 @@ MeshGoalChecks check_mesh_goals(const std::vector<MeshRow>& rows) {
       goals.rate.checked = true;
       goals.rate.met = goals.rate.met && scaled < kMeshGoals.rate_seconds;
       char text[200];
-      std::snprintf(text, sizeof text, "%s%s %.2f s per 200,000 triangles (%zu in %.2f s)",
-                    rate_detail.empty() ? "" : "; ", row.name.c_str(), scaled, r.quality.triangles,
-                    pipeline_seconds(r));
+      std::snprintf(text, sizeof text, "%s%s %.2f s per %s triangles (%zu in %.2f s)",
+                    rate_detail.empty() ? "" : "; ", row.name.c_str(), scaled, rate_triangles.c_str(),
+                    r.quality.triangles, pipeline_seconds(r));
       rate_detail += text;
     }
   }
@@ -389,7 +397,8 @@ void print_mesh_goals(const MeshGoalChecks& c) {
               verdict(c.floor_ratio), c.floor_ratio.detail.c_str());
   std::printf("  %s total under %g s: %s -- %s\n", g.small_molecule, g.small_seconds, verdict(c.small),
               c.small.detail.c_str());
-  std::printf("  a 200,000-triangle mesh under %g s: %s -- %s\n", g.rate_seconds, verdict(c.rate),
+  std::printf("  a %s-triangle mesh under %g s: %s -- %s\n", with_separators(g.rate_triangles).c_str(), g.rate_seconds,
+              verdict(c.rate),
               c.rate.detail.c_str());
   std::printf("  %s total under %g s within %g MB: %s -- %s\n", g.large_molecule, g.large_seconds, g.large_mb,
               verdict(c.large), c.large.detail.c_str());
