@@ -11,20 +11,24 @@ else()
   set(SKINMESH_CLI11 skinmesh_cli11)
 endif()
 
-# Helpers both programs use (peak memory, huge pages, the molecule input and mesher options).
-add_library(skinmesh_app_common STATIC peak_memory.cpp molecule_input.cpp huge_pages.cpp mesher_options.cpp size_guard.cpp)
+# Helpers both programs use (peak memory, huge pages, the molecule input and mesher options,
+# the surface pipeline).
+add_library(skinmesh_app_common STATIC peak_memory.cpp molecule_input.cpp huge_pages.cpp mesher_options.cpp
+  size_guard.cpp surface_pipeline.cpp)
 target_include_directories(skinmesh_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(skinmesh_app_common
   PUBLIC skinmesh_io skinmesh_surface skinmesh_volume ${SKINMESH_CLI11} nlohmann_json::nlohmann_json
   PRIVATE skinmesh_warnings)
 
-add_executable(skinmesh skinmesh.cpp volume_command.cpp)
+add_executable(skinmesh skinmesh.cpp volume_command.cpp compare_backends.cpp)
 target_link_libraries(skinmesh PRIVATE
   skinmesh_app_common skinmesh_io skinmesh_surface skinmesh_volume
   ${SKINMESH_CLI11} nlohmann_json::nlohmann_json skinmesh_warnings)
 target_compile_definitions(skinmesh PRIVATE SKINMESH_VERSION="${PROJECT_VERSION}")
 
-add_executable(skinmesh_bench benchmark.cpp)
+# One source a table (bench/*_table.cpp), what they share, and the goals in one table (goals.hpp).
+add_executable(skinmesh_bench bench/main.cpp bench/common.cpp bench/cgal_skin.cpp bench/model_table.cpp
+  bench/mesh_table.cpp bench/volume_table.cpp)
 target_link_libraries(skinmesh_bench PRIVATE
   skinmesh_app_common skinmesh_io skinmesh_surface skinmesh_volume
   ${SKINMESH_CLI11} nlohmann_json::nlohmann_json CGAL::CGAL skinmesh_warnings)
