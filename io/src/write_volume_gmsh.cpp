@@ -2,12 +2,14 @@
 // entity, every entity in the physical group of its id, so dolfinx.io.gmshio and meshio
 // (gmsh:physical) read the markers directly. All nodes sit in one block on the first volume
 // entity: readers take node coordinates regardless of the entity they are listed under.
+// Second-order meshes are written as tet10 and triangle6, in gmsh's node order.
 #include <array>
 #include <limits>
 #include <map>
 #include <ostream>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "skinmesh/io/volume_mesh_io.hpp"
 #include "write_surface_stream.hpp"
@@ -19,6 +21,32 @@ namespace {
 // Gmsh element types.
 constexpr int kTriangle = 2;
 constexpr int kTetrahedron = 4;
+constexpr int kTriangle6 = 9;
+constexpr int kTetrahedron10 = 11;
+
+// Gmsh's tet10 lists the edges 01 12 20 03 23 13: VTK's last two edge nodes swapped. Its
+// triangle6 is VTK's order.
+constexpr int kGmshTet10FromVtk[10] = {0, 1, 2, 3, 4, 5, 6, 7, 9, 8};
+
+// The nodes of tet t (4 or 10) in gmsh's order.
+std::vector<int> tet_nodes(const TetMeshData& mesh, std::size_t t) {
+  if (mesh.order != 2) return {mesh.tets[t].begin(), mesh.tets[t].end()};
+  std::vector<int> nodes(10);
+  for (int k = 0; k < 10; ++k) nodes[k] = mesh.tets10[t][kGmshTet10FromVtk[k]];
+  return nodes;
+}
+
+// The nodes of triangle t (3 or 6) in gmsh's order.
+std::vector<int> triangle_nodes(const TetMeshData& mesh, std::size_t t) {
+  if (mesh.order != 2) return {mesh.triangles[t].begin(), mesh.triangles[t].end()};
+  return {mesh.triangles6[t].begin(), mesh.triangles6[t].end()};
+}
+
+void put_element(std::ostream& out, std::size_t tag, const std::vector<int>& nodes) {
+  out << tag;
+  for (int v : nodes) out << ' ' << v + 1;
+  out << '\n';
+}
 
 std::string region_name(int id) {
   switch (id) {
@@ -65,12 +93,12 @@ void write_body(std::ostream& out, const TetMeshData& mesh) {
   for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
     auto [it, fresh] = volumes.try_emplace(mesh.tet_region[t], empty_box());
     (void)fresh;
-    for (int v : mesh.tets[t]) grow(it->second, mesh.points[v]);
+    for (int v : tet_nodes(mesh, t)) grow(it->second, mesh.points[v]);
   }
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     auto [it, fresh] = surfaces.try_emplace(mesh.triangle_boundary[t], empty_box());
     (void)fresh;
-    for (int v : mesh.triangles[t]) grow(it->second, mesh.points[v]);
+    for (int v : triangle_nodes(mesh, t)) grow(it->second, mesh.points[v]);
   }
   // A surface bounds a volume when one of its triangles shares its vertices with the volume.
   std::map<int, std::set<int>> point_volumes;
@@ -129,21 +157,17 @@ void write_body(std::ostream& out, const TetMeshData& mesh) {
   for (const auto& entry : surfaces) {
     std::size_t count = 0;
     for (int b : mesh.triangle_boundary) count += b == entry.first;
-    out << "2 " << entry.first << ' ' << kTriangle << ' ' << count << '\n';
+    out << "2 " << entry.first << ' ' << (mesh.order == 2 ? kTriangle6 : kTriangle) << ' ' << count << '\n';
     for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-      if (mesh.triangle_boundary[t] != entry.first) continue;
-      const auto& v = mesh.triangles[t];
-      out << tag++ << ' ' << v[0] + 1 << ' ' << v[1] + 1 << ' ' << v[2] + 1 << '\n';
+      if (mesh.triangle_boundary[t] == entry.first) put_element(out, tag++, triangle_nodes(mesh, t));
     }
   }
   for (const auto& entry : volumes) {
     std::size_t count = 0;
     for (int r : mesh.tet_region) count += r == entry.first;
-    out << "3 " << entry.first << ' ' << kTetrahedron << ' ' << count << '\n';
+    out << "3 " << entry.first << ' ' << (mesh.order == 2 ? kTetrahedron10 : kTetrahedron) << ' ' << count << '\n';
     for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
-      if (mesh.tet_region[t] != entry.first) continue;
-      const auto& v = mesh.tets[t];
-      out << tag++ << ' ' << v[0] + 1 << ' ' << v[1] + 1 << ' ' << v[2] + 1 << ' ' << v[3] + 1 << '\n';
+      if (mesh.tet_region[t] == entry.first) put_element(out, tag++, tet_nodes(mesh, t));
     }
   }
   out << "$EndElements\n";

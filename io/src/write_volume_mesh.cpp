@@ -43,6 +43,37 @@ void check_markers(const std::vector<int>& markers, std::size_t expected, const 
   }
 }
 
+// Second-order nodes: one list per element, in range, starting with the element's vertices.
+template <std::size_t N, std::size_t V>
+void check_nodes(const std::vector<std::array<int, N>>& nodes, const std::vector<std::array<int, V>>& vertices,
+                 std::size_t points, const char* what) {
+  if (nodes.size() != vertices.size()) {
+    throw std::invalid_argument("tet mesh: " + std::to_string(nodes.size()) + " second-order " + what +
+                                "s for " + std::to_string(vertices.size()) + " " + what + "s");
+  }
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    check_indices(nodes[i].data(), static_cast<int>(N), points, what, i);
+    if (!std::equal(vertices[i].begin(), vertices[i].end(), nodes[i].begin())) {
+      throw std::invalid_argument("tet mesh: second-order " + std::string(what) + " " + std::to_string(i) +
+                                  " does not start with its vertices");
+    }
+  }
+}
+
+void check_second_order(const TetMeshData& mesh) {
+  if (mesh.order != 1 && mesh.order != 2) {
+    throw std::invalid_argument("tet mesh: order " + std::to_string(mesh.order) + " (1 or 2 only)");
+  }
+  if (mesh.order == 1) {
+    if (!mesh.tets10.empty() || !mesh.triangles6.empty()) {
+      throw std::invalid_argument("tet mesh: order 1 with second-order nodes");
+    }
+    return;
+  }
+  check_nodes(mesh.tets10, mesh.tets, mesh.points.size(), "tet");
+  check_nodes(mesh.triangles6, mesh.triangles, mesh.points.size(), "triangle");
+}
+
 }  // namespace
 
 void check_tet_mesh(const TetMeshData& mesh) {
@@ -54,6 +85,7 @@ void check_tet_mesh(const TetMeshData& mesh) {
   }
   check_markers(mesh.tet_region, mesh.tets.size(), "tet_region");
   check_markers(mesh.triangle_boundary, mesh.triangles.size(), "triangle_boundary");
+  check_second_order(mesh);
   for (const auto& [name, values] : mesh.tet_arrays) {
     if (values.size() != mesh.tets.size()) {
       throw std::invalid_argument("tet mesh: array " + name + " has " +
@@ -62,9 +94,9 @@ void check_tet_mesh(const TetMeshData& mesh) {
   }
 }
 
-std::string boundary_path_for(const std::string& vtu_path) {
+std::string boundary_path_for(const std::string& vtu_path, int order) {
   std::filesystem::path path(vtu_path);
-  path.replace_extension(".boundary.vtp");
+  path.replace_extension(order == 2 ? ".boundary.vtu" : ".boundary.vtp");
   return path.string();
 }
 
@@ -82,7 +114,7 @@ bool is_volume_mesh_path(const std::string& path) {
 std::vector<std::string> write_volume_mesh(const std::string& path, const TetMeshData& mesh) {
   const std::string extension = lower_extension(path);
   if (extension == ".vtu") {
-    const std::string boundary = boundary_path_for(path);
+    const std::string boundary = boundary_path_for(path, mesh.order);
     write_vtu_with_boundary(path, boundary, mesh);
     return {path, boundary};
   }

@@ -1,8 +1,11 @@
 // VTK XML output of a tet mesh through our own checked VTK XML writer (vtk_xml_writer.hpp):
 // the tets as an UnstructuredGrid (.vtu) and the boundary triangles as PolyData
 // (.boundary.vtp) over the same points, both binary and zlib-compressed, with the array names
-// mesh-conventions.md fixes.
+// mesh-conventions.md fixes. Second-order meshes use VTK's quadratic cells, whose node order is
+// TetMeshData's own; their boundary triangles go into an UnstructuredGrid, since PolyData holds
+// linear cells only.
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -15,7 +18,26 @@ namespace skinmesh::io {
 
 namespace detail {
 
-constexpr std::uint8_t kVtkTetra = 10;  // VTK_TETRA
+constexpr std::uint8_t kVtkTriangle = 5;            // VTK_TRIANGLE
+constexpr std::uint8_t kVtkTetra = 10;              // VTK_TETRA
+constexpr std::uint8_t kVtkQuadraticTriangle = 22;  // VTK_QUADRATIC_TRIANGLE
+constexpr std::uint8_t kVtkQuadraticTetra = 24;     // VTK_QUADRATIC_TETRA
+
+// Connectivity, offsets and types of the tets, or of the triangles.
+std::vector<VtkArray> tet_cells(const TetMeshData& mesh) {
+  std::vector<VtkArray> cells = mesh.order == 2 ? vtk_cell_arrays(mesh.tets10) : vtk_cell_arrays(mesh.tets);
+  const std::uint8_t type = mesh.order == 2 ? kVtkQuadraticTetra : kVtkTetra;
+  cells.push_back(vtk_uint8_array("types", std::vector<std::uint8_t>(mesh.tets.size(), type)));
+  return cells;
+}
+
+std::vector<VtkArray> triangle_cells(const TetMeshData& mesh) {
+  std::vector<VtkArray> cells =
+      mesh.order == 2 ? vtk_cell_arrays(mesh.triangles6) : vtk_cell_arrays(mesh.triangles);
+  const std::uint8_t type = mesh.order == 2 ? kVtkQuadraticTriangle : kVtkTriangle;
+  cells.push_back(vtk_uint8_array("types", std::vector<std::uint8_t>(mesh.triangles.size(), type)));
+  return cells;
+}
 
 void put_vtu(std::ostream& out, const TetMeshData& mesh) {
   std::vector<VtkSection> sections;
@@ -24,9 +46,7 @@ void put_vtu(std::ostream& out, const TetMeshData& mesh) {
   for (const auto& [name, values] : mesh.tet_arrays) cell_data.arrays.push_back(vtk_array(name, values));
   sections.push_back(std::move(cell_data));
   sections.push_back({"Points", "", {vtk_array("Points", mesh.points)}});
-  VtkSection cells{"Cells", "", vtk_cell_arrays(mesh.tets)};
-  cells.arrays.push_back(vtk_uint8_array("types", std::vector<std::uint8_t>(mesh.tets.size(), kVtkTetra)));
-  sections.push_back(std::move(cells));
+  sections.push_back({"Cells", "", tet_cells(mesh)});
   const std::string piece = "NumberOfPoints=\"" + std::to_string(mesh.points.size()) + "\" NumberOfCells=\"" +
                             std::to_string(mesh.tets.size()) + "\"";
   write_vtk_xml(out, "UnstructuredGrid", piece, sections);
@@ -44,6 +64,23 @@ void put_boundary_vtp(std::ostream& out, const TetMeshData& mesh) {
   write_vtk_xml(out, "PolyData", piece, sections);
 }
 
+void put_boundary_vtu(std::ostream& out, const TetMeshData& mesh) {
+  std::vector<VtkSection> sections;
+  sections.push_back({"PointData", "", {}});
+  sections.push_back({"CellData", "", {vtk_array("boundary", mesh.triangle_boundary)}});
+  sections.push_back({"Points", "", {vtk_array("Points", mesh.points)}});
+  sections.push_back({"Cells", "", triangle_cells(mesh)});
+  const std::string piece = "NumberOfPoints=\"" + std::to_string(mesh.points.size()) + "\" NumberOfCells=\"" +
+                            std::to_string(mesh.triangles.size()) + "\"";
+  write_vtk_xml(out, "UnstructuredGrid", piece, sections);
+}
+
+// The boundary file's writer for the mesh's order.
+void put_boundary(std::ostream& out, const TetMeshData& mesh) {
+  if (mesh.order == 2) put_boundary_vtu(out, mesh);
+  else put_boundary_vtp(out, mesh);
+}
+
 }  // namespace detail
 
 void write_vtu(const std::string& path, const TetMeshData& mesh) {
@@ -53,14 +90,23 @@ void write_vtu(const std::string& path, const TetMeshData& mesh) {
 
 void write_boundary_vtp(const std::string& path, const TetMeshData& mesh) {
   check_tet_mesh(mesh);
+  if (mesh.order != 1) {
+    throw std::invalid_argument(path + ": a .vtp (PolyData) cannot hold quadratic triangles; "
+                                "write the boundary of a second-order mesh as .vtu");
+  }
   detail::write_stream_atomically(path, [&mesh](std::ostream& out) { detail::put_boundary_vtp(out, mesh); });
+}
+
+void write_boundary_vtu(const std::string& path, const TetMeshData& mesh) {
+  check_tet_mesh(mesh);
+  detail::write_stream_atomically(path, [&mesh](std::ostream& out) { detail::put_boundary_vtu(out, mesh); });
 }
 
 void write_vtu_with_boundary(const std::string& path, const std::string& boundary_path, const TetMeshData& mesh) {
   check_tet_mesh(mesh);
   detail::write_streams_atomically(
       {{path, [&mesh](std::ostream& out) { detail::put_vtu(out, mesh); }},
-       {boundary_path, [&mesh](std::ostream& out) { detail::put_boundary_vtp(out, mesh); }}});
+       {boundary_path, [&mesh](std::ostream& out) { detail::put_boundary(out, mesh); }}});
 }
 
 }  // namespace skinmesh::io
