@@ -31,6 +31,7 @@ add_library(skinmesh_volume
   src/conformity.cpp
   src/quality.cpp
   src/compare_backends.cpp
+  src/curve_mesh.cpp
   src/to_tet_mesh_data.cpp
   src/report_json.cpp
   src/report_text.cpp

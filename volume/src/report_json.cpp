@@ -82,6 +82,22 @@ Json targets_json(const std::vector<TargetCheck>& targets) {
   return j;
 }
 
+Json curving_json(const CurvingReport& c) {
+  return Json{{"order", c.order},
+              {"edge_nodes", c.edge_nodes},
+              {"skin_edges", c.skin_edges},
+              {"sphere_edges", c.sphere_edges},
+              {"curved_tets", c.curved_tets},
+              {"straightened_tets", c.straightened_tets},
+              {"straightened_edges", c.straightened_edges},
+              {"unprojected_edges", c.unprojected_edges},
+              {"max_skin_distance", c.max_skin_distance},
+              {"max_sphere_distance", c.max_sphere_distance},
+              {"min_scaled_jacobian", c.min_scaled_jacobian},
+              {"invalid_tets", c.invalid_tets},
+              {"seconds", c.seconds}};
+}
+
 }  // namespace
 
 Json parameters_json(const VolumeParameters& p) {
@@ -103,7 +119,8 @@ Json parameters_json(const VolumeParameters& p) {
               {"cgal_optimizer_seconds", p.cgal_optimizer_seconds},
               {"gmsh_optimize_threshold", p.gmsh_optimize_threshold},
               {"gmsh_threads", p.gmsh_threads},
-              {"backend_log", p.backend_log}};
+              {"backend_log", p.backend_log},
+              {"order", p.order}};
 }
 
 Json result_json(const VolumeResult& r) {
@@ -123,9 +140,11 @@ Json result_json(const VolumeResult& r) {
               {"conformity", conformity_json(r.conformity)},
               {"targets", targets_json(r.targets)},
               {"targets_met", r.targets_met()},
+              {"curving", curving_json(r.curving)},
               {"seconds", r.seconds()},
               {"timings",
-               {{"domain", r.seconds_domain}, {"backend", r.seconds_backend}, {"checks", r.seconds_checks}}},
+               {{"domain", r.seconds_domain}, {"backend", r.seconds_backend}, {"checks", r.seconds_checks},
+                {"curving", r.curving.seconds}}},
               {"backend_phases", phases},
               {"warnings", r.warnings}};
 }

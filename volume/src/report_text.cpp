@@ -61,8 +61,21 @@ void print_result(std::ostream& out, const VolumeResult& r) {
     }
     out << '\n';
   }
+  const auto& k = r.curving;
+  if (k.order == 2) {
+    label(out, "order 2") << k.edge_nodes << " edge nodes; " << k.skin_edges << " on the skin (max distance "
+                          << std::scientific << std::setprecision(1) << k.max_skin_distance << " A), "
+                          << k.sphere_edges << " on the outer sphere (" << k.max_sphere_distance << " A)"
+                          << std::fixed << '\n';
+    label(out, "") << k.curved_tets << " curved tets; " << k.straightened_tets << " straightened ("
+                   << k.straightened_edges << " edges), " << k.unprojected_edges << " edges not projected; "
+                   << "min scaled Bezier Jacobian " << std::setprecision(3) << k.min_scaled_jacobian << ", "
+                   << k.invalid_tets << " invalid\n";
+  }
   label(out, "time") << std::setprecision(3) << "domain " << r.seconds_domain << " s, backend "
-                     << r.seconds_backend << " s, checks " << r.seconds_checks << " s\n";
+                     << r.seconds_backend << " s, checks " << r.seconds_checks << " s";
+  if (k.order == 2) out << ", curving " << k.seconds << " s";
+  out << '\n';
   for (const auto& [name, seconds] : r.backend_phases) label(out, "") << name << ' ' << seconds << " s\n";
   for (const auto& w : r.warnings) label(out, "warning") << w << '\n';
 }

@@ -66,6 +66,7 @@ void validate(const VolumeParameters& p) {
   // Measured: gmsh 4.8's HXT crashes recovering the box's facets (gmsh_backend.cpp).
   require(!(p.backend == Backend::gmsh && p.outer_shape == OuterShape::box), "outer_shape",
           "the gmsh backend takes the sphere only (gmsh 4.8's HXT crashes recovering the box's facets)");
+  require(p.order == 1 || p.order == 2, "order", "must be 1 (linear tets) or 2 (ten-node curved tets)");
   require(p.gmsh_threads >= 1 && p.gmsh_threads <= 1024, "gmsh_threads", "must be in [1, 1024]");
   require(finite(p.tetgen_max_dihedral) && (p.tetgen_max_dihedral == 0.0 ||
                                             (p.tetgen_max_dihedral > 90.0 && p.tetgen_max_dihedral < 180.0)),
@@ -82,8 +83,11 @@ void validate(const VolumeParameters& p) {
   }
 }
 
-VolumeResult mesh_volume(const surface::RubResult& rub, const VolumeParameters& params) {
+VolumeResult mesh_volume(const surface::RubResult& rub, const VolumeParameters& params,
+                         const surface::SkinModel* skin) {
   validate(params);
+  require(params.order == 1 || skin != nullptr, "order",
+          "2 needs the skin model the surface was meshed from (mesh_volume's skin argument)");
   backend_info(params.backend);  // throws for an id outside the table
   const surface::SurfaceMesh& surface = rub.mesh;
   VolumeResult result;
@@ -108,6 +112,13 @@ VolumeResult mesh_volume(const surface::RubResult& rub, const VolumeParameters& 
   result.conformity = check_conformity(result.mesh, surface, params.cavities);
   result.targets = check_targets(result.mesh, result.tet_quality, params);
   result.seconds_checks = detail::seconds_since(start);
+
+  // Curving works on the finished, checked straight mesh, so it is the same for every backend.
+  if (params.order == 2) {
+    start = std::chrono::steady_clock::now();
+    result.curved = curve_mesh(result.mesh, result.domain, *skin, result.curving);
+    result.curving.seconds = detail::seconds_since(start);
+  }
   return result;
 }
 

@@ -126,6 +126,12 @@ struct VolumeParameters {
   // removal, 2-3 flips, smoothing and vertex insertion on every such tet, worst first; it stops
   // early when a pass changes nothing).
   std::size_t rub_improvement_passes = 12;
+
+  // Geometric order of the output: 1 linear tets; 2 ten-node tets whose mid-edge nodes on the
+  // molecular and cavity surface lie on the skin and those on the outer sphere on the sphere
+  // (curve_mesh, curve_mesh.cpp). The straight mesh is made, checked and measured as for 1;
+  // order 2 needs the skin model (mesh_volume's `skin`).
+  int order = 1;
 };
 
 // Throws std::invalid_argument naming the field when a value is out of range.
@@ -228,8 +234,44 @@ struct DomainInfo {
   double outer_edge = 0.0;                   // target edge length on the outer boundary, A
 };
 
+// The second-order form of a VolumeMesh: one node per edge of the straight mesh, numbered
+// after its points (node mesh.points.size() + e is the node of edge e).
+struct CurvedMesh {
+  std::vector<std::array<int, 2>> edges;  // point indices, smaller first
+  std::vector<Vec3> edge_nodes;           // one per edge
+  // Ten nodes per tet and six per boundary triangle in VTK's order (tet: vertices 0-3, then the
+  // edges 01, 12, 20, 03, 13, 23; triangle: 0-2, then 01, 12, 20), parallel to
+  // VolumeMesh::tets and boundary_triangles.
+  std::vector<std::array<int, 10>> tets;
+  std::vector<std::array<int, 6>> triangles;
+};
+
+// What curving did and how close its nodes are to the exact boundary.
+struct CurvingReport {
+  int order = 1;
+  std::size_t edge_nodes = 0;
+  std::size_t skin_edges = 0;     // edges of molecular- or cavity-surface triangles
+  std::size_t sphere_edges = 0;   // edges of outer-sphere triangles
+  std::size_t curved_tets = 0;    // tets with at least one curved edge (before straightening)
+  // Tets whose Bezier Jacobian control values were not all positive with the boundary nodes
+  // where they belong, and the boundary edges pulled back toward their straight midpoint to
+  // make them valid (their nodes are then off the skin or sphere: counted, never hidden).
+  std::size_t straightened_tets = 0;
+  std::size_t straightened_edges = 0;
+  std::size_t unprojected_edges = 0;  // skin edges whose midpoint had no projection (kept straight)
+  double max_skin_distance = 0.0;     // largest |f| / |grad f| of a curved skin node, A
+  double max_sphere_distance = 0.0;   // largest | |x - c| - R | of a curved sphere node, A
+  // Smallest Bezier Jacobian control value over 6 times the straight tet's volume, over all tets
+  // (1 for a straight tet; > 0 for every tet of a valid curved mesh).
+  double min_scaled_jacobian = 1.0;
+  std::size_t invalid_tets = 0;       // tets with a control value <= 0 at the end (0 when valid)
+  double seconds = 0.0;
+};
+
 struct VolumeResult {
   VolumeMesh mesh;
+  CurvedMesh curved;       // empty unless order 2
+  CurvingReport curving;
   TetQuality tet_quality;
   QualityReport quality;
   ConformityReport conformity;
@@ -242,7 +284,7 @@ struct VolumeResult {
   double seconds_domain = 0.0, seconds_backend = 0.0, seconds_checks = 0.0;
 
   bool targets_met() const;
-  double seconds() const { return seconds_domain + seconds_backend + seconds_checks; }
+  double seconds() const { return seconds_domain + seconds_backend + seconds_checks + curving.seconds; }
 };
 
 // A backend refused the input or failed. offending_triangles are surface-mesh triangle
@@ -262,7 +304,23 @@ class VolumeError : public std::runtime_error {
 // triangulation) is used only by backends that need it (BackendInfo::needs_triangulation).
 // Throws VolumeError when the backend fails (or crashes: it runs in a child process) and
 // std::invalid_argument on bad parameters.
-VolumeResult mesh_volume(const surface::RubResult& rub, const VolumeParameters& params = {});
+// For params.order 2, skin (the model rub was meshed from) places the surface edges' nodes; it
+// may be null for order 1.
+VolumeResult mesh_volume(const surface::RubResult& rub, const VolumeParameters& params = {},
+                         const surface::SkinModel* skin = nullptr);
+
+// The Bernstein (Bezier) coefficients of the Jacobian determinant of a ten-node tet (VTK node
+// order) over the reference tet: the determinant is a cubic, these are its 20 control values,
+// and all of them > 0 is sufficient for the Jacobian to be positive everywhere. For a straight
+// tet each equals det[p1-p0, p2-p0, p3-p0].
+std::array<double, 20> jacobian_bezier_coefficients(const std::array<Vec3, 10>& nodes);
+
+// The second-order form of `mesh`: skin-surface edges' nodes projected onto `skin`, outer-sphere
+// edges' onto the sphere of `domain` (a box's edges stay straight), other edges straight; then
+// every tet whose Jacobian control values are not all positive has its curved edges pulled back
+// toward straight, in steps, until it is valid. `report` gets the counts.
+CurvedMesh curve_mesh(const VolumeMesh& mesh, const DomainInfo& domain, const surface::SkinModel& skin,
+                      CurvingReport& report);
 
 // The checks mesh_volume runs, usable on any mesh.
 TetQuality measure_tets(const VolumeMesh& mesh);
