@@ -23,19 +23,22 @@ struct NamedPath {
   std::string path;
 };
 
-// Outputs as written: every .vtu also writes NAME.boundary.vtp (io::write_volume_mesh).
-inline std::vector<NamedPath> with_derived_outputs(const std::vector<NamedPath>& outputs) {
+// Outputs as written: every .vtu also writes its boundary file, NAME.boundary.vtp, or
+// NAME.boundary.vtu for a second-order mesh (io::write_volume_mesh).
+inline std::vector<NamedPath> with_derived_outputs(const std::vector<NamedPath>& outputs, int order = 1) {
   std::vector<NamedPath> all;
   for (const NamedPath& output : outputs) {
     all.push_back(output);
     if (CLI::detail::to_lower(std::filesystem::path(output.path).extension().string()) == ".vtu")
-      all.push_back({output.option + " (its boundary file)", io::boundary_path_for(output.path)});
+      all.push_back({output.option + " (its boundary file)", io::boundary_path_for(output.path, order)});
   }
   return all;
 }
 
-inline void check_output_paths(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& given_outputs) {
-  const std::vector<NamedPath> outputs = with_derived_outputs(given_outputs);
+// order: the volume mesh's geometric order, which names the .vtu's boundary file.
+inline void check_output_paths(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& given_outputs,
+                               int order = 1) {
+  const std::vector<NamedPath> outputs = with_derived_outputs(given_outputs, order);
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const NamedPath& out = outputs[i];
     try {

@@ -8,6 +8,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -75,6 +76,7 @@ struct CompareOptions {
 // The surface the volume stage starts from, with the figures the reports quote.
 struct SurfaceStage {
   io::Molecule molecule;
+  std::optional<surface::SkinModel> model;  // kept for curving (--order 2)
   surface::RubResult rub;
   std::size_t shells = 0, cavities = 0;
   double seconds_read = 0, seconds_model = 0, seconds_topology = 0, seconds_surface = 0;
@@ -88,8 +90,9 @@ SurfaceStage make_surface(const CommonOptions& options, Progress& progress) {
   if (!options.quiet) print_warnings(stage.molecule, kProgram);
 
   progress.begin("building the skin model");
-  const surface::SkinModel model =
-      build_skin_model(stage.molecule, atom_centres(stage.molecule), options.input.skin_parameters());
+  stage.model.emplace(
+      build_skin_model(stage.molecule, atom_centres(stage.molecule), options.input.skin_parameters()));
+  const surface::SkinModel& model = *stage.model;
   stage.seconds_model = progress.end();
   check_run_size(model, options.rub, &options.volume, options.force);
 
@@ -160,7 +163,7 @@ int run_volume(const VolumeOptions& options) {
   // A backend's refusal names the molecule it came from (the triangles are in the message).
   const volume::VolumeResult result = [&] {
     try {
-      return volume::mesh_volume(stage.rub, o.volume);
+      return volume::mesh_volume(stage.rub, o.volume, &*stage.model);
     } catch (const volume::VolumeError& e) {
       throw volume::VolumeError(o.input.path + ": volume mesh failed: " + e.what(), e.offending_triangles());
     }
@@ -459,13 +462,20 @@ void add_volume_command(CLI::App& app, std::function<int()>& selected) {
   command->add_option("--backend", options->common.backend, backend_help())
       ->check(backend_choice())
       ->capture_default_str();
+  command
+      ->add_option("--order", options->common.volume.order,
+                   "Geometric order: 1 linear tets, 2 ten-node tets with their surface edges' nodes on the "
+                   "skin and outer-sphere edges' on the sphere (.vtu: VTK_QUADRATIC_TETRA, boundary in "
+                   "NAME.boundary.vtu; .msh: tet10/triangle6; .mesh: TetrahedraP2/TrianglesP2)")
+      ->check(CLI::IsMember({1, 2}))
+      ->capture_default_str();
   add_common_options(*command, options->common);
   command->callback([options, &selected] {
     check_common(options->common);
     std::vector<NamedPath> outputs;
     for (const std::string& path : options->outputs) outputs.push_back({"--output", path});
     if (!options->common.report_path.empty()) outputs.push_back({"--report", options->common.report_path});
-    check_output_paths({{"MOLECULE", options->common.input.path}}, outputs);
+    check_output_paths({{"MOLECULE", options->common.input.path}}, outputs, options->common.volume.order);
     selected = [options] { return run_volume(*options); };
   });
 }
