@@ -51,7 +51,7 @@ target_compile_definitions(test_output_safety PRIVATE SKINMESH_CLI="$<TARGET_FIL
 # script prints why and exits 77, which CTest reports as skipped (scripts/test.sh installs it).
 set(SKINMESH_SOLVER_PYTHON "/usr/bin/python3" CACHE FILEPATH
     "Python interpreter with dolfinx 0.5 and VTK for the Poisson-Boltzmann example tests")
-foreach(suite KirkwoodSeries BornIon KirkwoodSphere Refusals)
+foreach(suite KirkwoodSeries BornIon KirkwoodSphere Refusals BornIonCurved KirkwoodCurved)
   add_test(NAME pb_solver.${suite}
            COMMAND ${SKINMESH_SOLVER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pb_solver.py
                    $<TARGET_FILE:skinmesh> ${suite})
@@ -66,3 +66,14 @@ add_test(NAME skinmesh_surface_exit_codes
                  ${CMAKE_CURRENT_SOURCE_DIR}/data ${PROJECT_SOURCE_DIR}/examples/gly.pqr
                  ${CMAKE_CURRENT_BINARY_DIR}/cli_surface_exit_codes)
 set_tests_properties(skinmesh_surface_exit_codes PROPERTIES TIMEOUT 300)
+
+# Second-order (curved) meshes: validity, nodes on the skin and the sphere, the writers read
+# back with VTK's reader and gmsh's (libgmsh-dev), and `skinmesh volume --order`. libgmsh carries
+# its own TetGen build, so libtet must come first on the link line or the tetgen backend would
+# call gmsh's copy (it crashes: different layouts).
+set(SKINMESH_TEST_LIBS skinmesh_volume skinmesh_surface skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML
+    ${SKINMESH_TETGEN_LIBRARY} ${SKINMESH_GMSH_LIBRARY})
+skinmesh_test(test_curved test_curved.cpp)
+target_include_directories(test_curved SYSTEM PRIVATE ${SKINMESH_GMSH_INCLUDE_DIR})
+add_dependencies(test_curved skinmesh)
+target_compile_definitions(test_curved PRIVATE SKINMESH_CLI="$<TARGET_FILE:skinmesh>")
