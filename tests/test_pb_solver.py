@@ -169,6 +169,58 @@ class KirkwoodSphere(Scratch):
         self.check(1, 0.016, 0.015)
 
 
+class BornIonCurved(Scratch):
+    """The Born ion meshed with ten-node tets (--order 2), solved on a P2 coordinate element."""
+
+    @classmethod
+    def setUpClass(cls):
+        super().setUpClass()
+        cls.pqr = os.path.join(EXAMPLES, "born-ion.pqr")
+        cls.vtu = mesh(cls.pqr, cls.dir, "born2", "--order", "2")
+
+    def test_p2_within_five_hundredths_of_a_percent(self):
+        r = solve(self.vtu, self.pqr, "--degree", "2")
+        e = r["energy_kj_mol"]
+        exact = kirkwood.born_energy(1.0, 3.0)
+        volume = r["region_volume_A3"]["1"]
+        print(f"Born P2 curved: {e:.3f} kJ/mol, analytic {exact:.3f} ({(e - exact) / abs(exact) * 100:+.4f} %), "
+              f"molecule volume {volume:.4f} A^3 ({(volume / (4.0 / 3.0 * math.pi * 27.0) - 1) * 100:+.4f} % of the "
+              f"3 A ball), {r['dofs']} dofs, {r['seconds']['total']:.1f} s")
+        self.assertEqual(r["geometry_order"], 2)
+        self.assertEqual(r["surface_triangles"], 870)
+        # The curved cells fill the ball: the flat mesh's molecule is 1.35 % smaller.
+        self.assertLess(abs(volume / (4.0 / 3.0 * math.pi * 27.0) - 1.0), 1e-3)
+        self.assertLess(abs(e - exact), 0.0005 * abs(exact))
+
+    def test_missing_boundary_file_names_the_vtu(self):
+        vtu = os.path.join(self.dir, "alone2.vtu")
+        with open(self.vtu, "rb") as src, open(vtu, "wb") as dst:
+            dst.write(src.read())
+        p = run([sys.executable, SOLVER, vtu, self.pqr, "--degree", "1"])
+        self.assertEqual(p.returncode, 2, p.stderr)
+        self.assertIn("alone2.boundary.vtu: no such file", p.stderr)
+
+
+class KirkwoodCurved(Scratch):
+    """The Kirkwood sphere (3 charges) with ten-node tets."""
+
+    @classmethod
+    def setUpClass(cls):
+        super().setUpClass()
+        cls.pqr = os.path.join(EXAMPLES, "kirkwood.pqr")
+        cls.vtu = mesh(cls.pqr, cls.dir, "kirkwood2", "--order", "2")
+
+    def test_p2_within_a_tenth_of_a_percent(self):
+        r = solve(self.vtu, self.pqr, "--degree", "2")
+        e = r["energy_kj_mol"]
+        exact = kirkwood.kirkwood_energy(KIRKWOOD_Q, KIRKWOOD_X, 3.0)
+        print(f"Kirkwood P2 curved: {e:.3f} kJ/mol, analytic {exact:.3f} ({(e - exact) / abs(exact) * 100:+.4f} %), "
+              f"{r['dofs']} dofs, {r['seconds']['total']:.1f} s")
+        self.assertEqual(r["geometry_order"], 2)
+        self.assertEqual(r["charges"], 3)
+        self.assertLess(abs(e - exact), 0.001 * abs(exact))
+
+
 class Refusals(Scratch):
     """Meshes that break the conventions and charges outside the molecule: exit 2, a clear line."""
 

@@ -3,7 +3,10 @@
 
 Reads `skinmesh volume` output as it is, NAME.vtu (tets with cell data `region`: 1 molecule,
 2 solvent, 3 cavity) and NAME.boundary.vtp (triangles with cell data `boundary`: 1 molecular
-surface, 2 outer boundary, 3 cavity surface), and the point charges of a PQR file.
+surface, 2 outer boundary, 3 cavity surface), and the point charges of a PQR file. Curved
+meshes (`skinmesh volume --order 2`: VTK_QUADRATIC_TETRA cells, boundary in NAME.boundary.vtu
+as six-node triangles) are detected from the cell type and solved on a P2 coordinate element,
+so that the molecular surface is the mesh's curved one.
 
 Equation, in units where lengths are Angstrom and the potential u is in e / (4 pi eps0 A):
     -div(eps grad u) + eps_out kappa^2 u = 4 pi sum_i q_i delta(x - x_i),
@@ -103,14 +106,17 @@ def _vtk_int_array(data, name, path, what):
     return ns.vtk_to_numpy(arr).astype(np.int64)
 
 
-def read_skinmesh(vtu_path, vtp_path):
-    """Points, tets and regions of the .vtu; triangles and markers of the .boundary.vtp."""
+def read_volume(vtu_path):
+    """Points, tets (VTK node order), regions and geometric order (1 or 2) of the .vtu.
+
+    Linear tets (VTK_TETRA) or ten-node tets (VTK_QUADRATIC_TETRA, `skinmesh volume --order 2`),
+    one kind for the whole mesh.
+    """
     import vtk
     import vtk.util.numpy_support as ns
 
-    for p in (vtu_path, vtp_path):
-        if not os.path.isfile(p):
-            raise InputError(f"{p}: no such file")
+    if not os.path.isfile(vtu_path):
+        raise InputError(f"{vtu_path}: no such file")
     reader = vtk.vtkXMLUnstructuredGridReader()
     reader.SetFileName(vtu_path)
     reader.Update()
@@ -119,29 +125,65 @@ def read_skinmesh(vtu_path, vtp_path):
         raise InputError(f"{vtu_path}: not a readable VTK UnstructuredGrid with cells")
     points = ns.vtk_to_numpy(grid.GetPoints().GetData()).astype(np.float64)
     types = ns.vtk_to_numpy(grid.GetCellTypesArray())
-    if np.any(types != vtk.VTK_TETRA):
-        raise InputError(f"{vtu_path}: {int(np.sum(types != vtk.VTK_TETRA))} cells are not linear tetrahedra")
-    conn = ns.vtk_to_numpy(grid.GetCells().GetConnectivityArray()).astype(np.int64).reshape(-1, 4)
+    order = 2 if types[0] == vtk.VTK_QUADRATIC_TETRA else 1
+    kind = vtk.VTK_QUADRATIC_TETRA if order == 2 else vtk.VTK_TETRA
+    if np.any(types != kind):
+        raise InputError(f"{vtu_path}: {int(np.sum(types != kind))} cells are not "
+                         f"{'ten-node' if order == 2 else 'linear'} tetrahedra like the first")
+    nodes = 10 if order == 2 else 4
+    conn = ns.vtk_to_numpy(grid.GetCells().GetConnectivityArray()).astype(np.int64).reshape(-1, nodes)
     region = _vtk_int_array(grid, "region", vtu_path, "1 molecule, 2 solvent, 3 cavity")
+    return points, conn, region, order
 
-    preader = vtk.vtkXMLPolyDataReader()
-    preader.SetFileName(vtp_path)
-    preader.Update()
-    poly = preader.GetOutput()
-    if preader.GetErrorCode() != 0 or poly is None or poly.GetNumberOfCells() == 0:
-        raise InputError(f"{vtp_path}: not a readable VTK PolyData with cells")
-    if poly.GetNumberOfVerts() or poly.GetNumberOfLines() or poly.GetNumberOfStrips():
-        raise InputError(f"{vtp_path}: holds cells other than triangles")
-    polys = poly.GetPolys()
-    if polys.GetNumberOfCells() * 3 != polys.GetNumberOfConnectivityIds():
-        raise InputError(f"{vtp_path}: polygons other than triangles")
-    tris = ns.vtk_to_numpy(polys.GetConnectivityArray()).astype(np.int64).reshape(-1, 3)
+
+def read_boundary(vtp_path, order, points, vtu_path):
+    """Triangles (3 or 6 nodes, VTK order) and markers of the boundary file.
+
+    Linear meshes: NAME.boundary.vtp (PolyData). Second-order meshes: NAME.boundary.vtu, an
+    UnstructuredGrid of VTK_QUADRATIC_TRIANGLE (PolyData holds linear cells only).
+    """
+    import vtk
+    import vtk.util.numpy_support as ns
+
+    if not os.path.isfile(vtp_path):
+        raise InputError(f"{vtp_path}: no such file")
+    if order == 1:
+        preader = vtk.vtkXMLPolyDataReader()
+        preader.SetFileName(vtp_path)
+        preader.Update()
+        poly = preader.GetOutput()
+        if preader.GetErrorCode() != 0 or poly is None or poly.GetNumberOfCells() == 0:
+            raise InputError(f"{vtp_path}: not a readable VTK PolyData with cells")
+        if poly.GetNumberOfVerts() or poly.GetNumberOfLines() or poly.GetNumberOfStrips():
+            raise InputError(f"{vtp_path}: holds cells other than triangles")
+        polys = poly.GetPolys()
+        if polys.GetNumberOfCells() * 3 != polys.GetNumberOfConnectivityIds():
+            raise InputError(f"{vtp_path}: polygons other than triangles")
+        tris = ns.vtk_to_numpy(polys.GetConnectivityArray()).astype(np.int64).reshape(-1, 3)
+    else:
+        preader = vtk.vtkXMLUnstructuredGridReader()
+        preader.SetFileName(vtp_path)
+        preader.Update()
+        poly = preader.GetOutput()
+        if preader.GetErrorCode() != 0 or poly is None or poly.GetNumberOfCells() == 0:
+            raise InputError(f"{vtp_path}: not a readable VTK UnstructuredGrid with cells")
+        types = ns.vtk_to_numpy(poly.GetCellTypesArray())
+        if np.any(types != vtk.VTK_QUADRATIC_TRIANGLE):
+            raise InputError(f"{vtp_path}: {int(np.sum(types != vtk.VTK_QUADRATIC_TRIANGLE))} cells are not "
+                             f"six-node triangles (the tets of {vtu_path} are ten-node)")
+        tris = ns.vtk_to_numpy(poly.GetCells().GetConnectivityArray()).astype(np.int64).reshape(-1, 6)
     marker = _vtk_int_array(poly, "boundary", vtp_path, "1 molecular surface, 2 outer boundary, 3 cavity surface")
     bpoints = ns.vtk_to_numpy(poly.GetPoints().GetData()).astype(np.float64)
     # The convention shares the point set, so the triangles index the tet mesh's points.
     if bpoints.shape != points.shape or not np.array_equal(bpoints, points):
         raise InputError(f"{vtp_path}: its points differ from those of {vtu_path} (the conventions share one point set)")
-    return points, conn, region, tris, marker
+    return tris, marker
+
+
+def default_boundary_path(vtu_path, order):
+    """NAME.boundary.vtp beside NAME.vtu, or NAME.boundary.vtu for a second-order mesh."""
+    stem = vtu_path[:-4] if vtu_path.endswith(".vtu") else vtu_path
+    return stem + (".boundary.vtu" if order == 2 else ".boundary.vtp")
 
 
 # --------------------------------------------------------------------------------------------
@@ -162,7 +204,7 @@ def check_markers(vtu_path, vtp_path, region, tris, marker):
     if not np.any(marker == 2):
         raise InputError(f"{vtp_path}: no outer-boundary triangles (boundary 2): the mesh has no solvent boundary")
     # The molecular surface (1 and 3) must be closed: every edge in an even number of triangles.
-    surf = np.sort(tris[(marker == 1) | (marker == 3)], axis=1)
+    surf = np.sort(tris[(marker == 1) | (marker == 3)][:, :3], axis=1)
     edges = np.concatenate([surf[:, [0, 1]], surf[:, [1, 2]], surf[:, [0, 2]]])
     _, counts = np.unique(edges, axis=0, return_counts=True)
     odd = int(np.sum(counts % 2 == 1))
@@ -171,21 +213,32 @@ def check_markers(vtu_path, vtp_path, region, tris, marker):
                          f"lie in an odd number of them")
 
 
-def build_mesh(points, conn):
+def build_mesh(points, conn, order):
+    """The dolfinx mesh with a P1 or (ten-node tets) P2 coordinate element.
+
+    Also returns, for each input point that is a tet vertex, its topology vertex (-1 for the
+    mid-edge nodes), and the input index of each cell.
+    """
     import ufl
     from mpi4py import MPI
+    import dolfinx.cpp.io
     import dolfinx.mesh
 
-    domain = ufl.Mesh(ufl.VectorElement("Lagrange", ufl.tetrahedron, 1))
+    domain = ufl.Mesh(ufl.VectorElement("Lagrange", ufl.tetrahedron, order))
+    if order == 2:
+        # VTK's ten-node order to dolfinx's (basix's edge numbering).
+        conn = conn[:, dolfinx.cpp.io.perm_vtk(dolfinx.mesh.CellType.tetrahedron, 10)]
     msh = dolfinx.mesh.create_mesh(MPI.COMM_SELF, conn, points, domain)
     tdim = 3
     msh.topology.create_connectivity(tdim, 0)
     msh.topology.create_connectivity(tdim - 1, 0)
     msh.topology.create_connectivity(tdim - 1, tdim)
-    # Input point index -> topology vertex, through the geometry nodes of each cell.
+    msh.topology.create_connectivity(tdim, tdim - 1)
+    # Input point index -> topology vertex, through the geometry nodes of each cell (its first
+    # four are the vertices, in the topology's order).
     nc = msh.topology.index_map(tdim).size_local
     c2v = msh.topology.connectivity(tdim, 0).array.reshape(nc, 4)
-    c2g = msh.geometry.dofmap.array.reshape(nc, 4)
+    c2g = msh.geometry.dofmap.array.reshape(nc, -1)[:, :4]
     node_input = np.asarray(msh.geometry.input_global_indices, dtype=np.int64)
     input_to_vertex = np.full(points.shape[0], -1, dtype=np.int64)
     input_to_vertex[node_input[c2g.ravel()]] = c2v.ravel()
@@ -204,7 +257,7 @@ def classify_facets(vtu_path, vtp_path, msh, input_to_vertex, cell_region, tris,
     nv = np.int64(msh.topology.index_map(0).size_local)
     keys = (f2v[:, 0] * nv + f2v[:, 1]) * nv + f2v[:, 2]
     order = np.argsort(keys)
-    tv = input_to_vertex[tris]
+    tv = input_to_vertex[tris[:, :3]]
     if np.any(tv < 0):
         raise InputError(f"{vtp_path}: triangles use points that no tet of {vtu_path} uses")
     tv = np.sort(tv, axis=1)
@@ -287,9 +340,11 @@ def debye_kappa(ionic_strength, eps_out, temperature):
 def surface_source(V, msh, surface, surface_cell, q, xq, qdeg):
     """b_i = integral over the molecular surface of (-eps_in dG/dn) phi_i, n out of the molecule.
 
-    Assembled by hand, triangle by triangle, because G over thousands of charges is no UFL
-    expression one wants to compile; a Lagrange basis function restricted to a face is the
-    triangle's Lagrange basis function of its dof, or zero for a dof off the face.
+    Assembled by hand, face by face, because G over thousands of charges is no UFL expression
+    one wants to compile. Each face is integrated on the reference facet of its molecule cell:
+    a triangle rule mapped onto that facet, pushed through the cell's coordinate map (affine for
+    P1 geometry, quadratic for curved P2 cells, so the curved surface's points, normals and area
+    elements are the exact ones of the mesh), and the cell's basis functions tabulated there.
     """
     import basix
 
@@ -297,64 +352,48 @@ def surface_source(V, msh, surface, surface_cell, q, xq, qdeg):
     if deg not in (1, 2):
         raise ValueError("degree 1 or 2 only")
     x = msh.geometry.x
-    nf = msh.topology.index_map(2).size_local
-    f2v = msh.topology.connectivity(2, 0).array.reshape(nf, 3)
     nc = msh.topology.index_map(3).size_local
-    c2v = msh.topology.connectivity(3, 0).array.reshape(nc, 4)
-    c2g = msh.geometry.dofmap.array.reshape(nc, 4)
-    vertex_node = np.empty(msh.topology.index_map(0).size_local, dtype=np.int64)
-    vertex_node[c2v.ravel()] = c2g.ravel()
-    tri = x[vertex_node[f2v[surface]]]  # (m, 3 vertices, 3)
-    e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
-    cr = np.cross(e1, e2)
-    area2 = np.linalg.norm(cr, axis=1)
-    normal = cr / area2[:, None]
-    cell_centre = x[c2g[surface_cell]].mean(axis=1)
-    flip = np.einsum("ij,ij->i", normal, tri.mean(axis=1) - cell_centre) < 0
-    normal[flip] *= -1.0
+    c2g = msh.geometry.dofmap.array.reshape(nc, -1)
+    gdeg = 2 if c2g.shape[1] == 10 else 1
+    c2f = msh.topology.connectivity(3, 2).array.reshape(nc, 4)
+    local_facet = np.argmax(c2f[surface_cell] == surface[:, None], axis=1)
 
+    # Lagrange elements of degree <= 2 have the same nodes in every basix variant: vertices and
+    # edge midpoints, in the order of the dofmaps.
+    geometry_element = basix.create_element(basix.ElementFamily.P, basix.CellType.tetrahedron, gdeg,
+                                            basix.LagrangeVariant.equispaced)
+    space_element = basix.create_element(basix.ElementFamily.P, basix.CellType.tetrahedron, deg,
+                                         basix.LagrangeVariant.equispaced)
+    ref_vertices = basix.geometry(basix.CellType.tetrahedron)
+    ref_facets = basix.topology(basix.CellType.tetrahedron)[2]
+    ref_normals = basix.cell.facet_outward_normals(basix.CellType.tetrahedron)
     pts, wts = basix.make_quadrature(basix.CellType.triangle, qdeg)
-    lam = np.column_stack([1.0 - pts[:, 0] - pts[:, 1], pts[:, 0], pts[:, 1]])  # (p, 3)
-    xp = (lam[None, :, :, None] * tri[:, None, :, :]).sum(axis=2)  # (m, p, 3)
-    m, p = xp.shape[0], xp.shape[1]
-    flux = coulomb_flux(xp.reshape(-1, 3), np.repeat(normal, p, axis=0), q, xq).reshape(m, p)
-    weighted = flux * wts[None, :] * area2[:, None]  # reference triangle area 1/2 times 2|T|
-
-    # Dofs of each face and their barycentric positions on it.
     dofs_all = np.array([V.dofmap.cell_dofs(c) for c in surface_cell], dtype=np.int64)
-    dof_x = V.tabulate_dof_coordinates()
-    dx = dof_x[dofs_all]  # (m, k, 3)
-    # Barycentric coordinates of each cell dof in the face: least squares in the face plane.
-    rel = dx - tri[:, None, 0, :]
-    g = np.stack([e1, e2], axis=2)  # (m, 3, 2)
-    gtg = np.einsum("mki,mkj->mij", g, g)
-    rhs = np.einsum("mki,mdk->mdi", g, rel)
-    st = np.linalg.solve(gtg[:, None, :, :], rhs[..., None])[..., 0]  # (m, k, 2)
-    bary = np.concatenate([1.0 - st.sum(axis=2, keepdims=True), st], axis=2)  # (m, k, 3)
-    h = np.sqrt(area2)[:, None]
-    off_plane = np.abs(np.einsum("mkj,mj->mk", rel, normal)) > 1e-8 * h
-    on_face = (~off_plane) & np.all(bary > -1e-8, axis=2)
-    b = np.zeros(dof_x.shape[0])
-    for k in range(dofs_all.shape[1]):
-        sel = on_face[:, k]
-        if not np.any(sel):
+    b = np.zeros(V.dofmap.index_map.size_local + V.dofmap.index_map.num_ghosts)
+    for lf in range(4):
+        sel = np.flatnonzero(local_facet == lf)
+        if sel.size == 0:
             continue
-        bk = bary[sel, k, :]  # (s, 3)
-        if deg == 1:
-            vert = np.argmax(bk, axis=1)
-            phi = lam[:, vert].T  # (s, p)
-        else:
-            big = np.argmax(bk, axis=1)
-            is_vertex = bk[np.arange(len(big)), big] > 0.75
-            phi = np.empty((len(big), p))
-            lv = lam[:, big].T
-            phi[is_vertex] = (lv * (2.0 * lv - 1.0))[is_vertex]
-            # Edge midpoint: the two coordinates near 1/2.
-            two = np.argsort(-bk, axis=1)[:, :2]
-            le = 4.0 * lam[:, two[:, 0]].T * lam[:, two[:, 1]].T
-            phi[~is_vertex] = le[~is_vertex]
-        np.add.at(b, dofs_all[sel, k], np.sum(weighted[sel] * phi, axis=1))
-    return b
+        v0, v1, v2 = (ref_vertices[i] for i in ref_facets[lf])
+        t1, t2 = v1 - v0, v2 - v0
+        X = v0 + pts[:, :1] * t1 + pts[:, 1:2] * t2  # (p, 3) on the reference facet
+        tab = geometry_element.tabulate(1, X)[:, :, :, 0]  # (4, p, nodes)
+        xg = x[c2g[surface_cell[sel]]]  # (m, nodes, 3)
+        xp = np.einsum("pn,mni->mpi", tab[0], xg)
+        J = np.einsum("kpn,mni->mpik", tab[1:], xg)  # (m, p, 3, 3): d x_i / d X_k
+        T1, T2 = J @ t1, J @ t2
+        cr = np.cross(T1, T2)
+        area = np.linalg.norm(cr, axis=2)  # area element over the reference triangle
+        normal = cr / area[..., None]
+        # Out of the molecule cell: the side of the reference facet's outward normal.
+        outward = np.linalg.solve(np.swapaxes(J, 2, 3), np.broadcast_to(ref_normals[lf], J.shape[:3]))
+        normal *= np.sign(np.einsum("mpi,mpi->mp", normal, outward))[..., None]
+        m, p = xp.shape[0], xp.shape[1]
+        flux = coulomb_flux(xp.reshape(-1, 3), normal.reshape(-1, 3), q, xq).reshape(m, p)
+        weighted = flux * wts[None, :] * area
+        phi = space_element.tabulate(0, X)[0, :, :, 0]  # (p, cell dofs)
+        np.add.at(b, dofs_all[sel], weighted @ phi)
+    return b[:V.dofmap.index_map.size_local]
 
 
 def solve_spd(A, b, V, solver, rtol):
@@ -444,16 +483,17 @@ def run(args):
     logging.getLogger().setLevel(logging.WARNING)  # FFCx logs every JIT compilation at INFO
     t0 = time.perf_counter()
     vtu = args.mesh
-    vtp = args.boundary or (vtu[:-4] + ".boundary.vtp" if vtu.endswith(".vtu") else vtu + ".boundary.vtp")
     if args.eps_in <= 0 or args.eps_out <= 0 or (args.cavity_eps is not None and args.cavity_eps <= 0):
         raise InputError("dielectric constants must be positive")
     if args.ionic_strength < 0:
         raise InputError("--ionic-strength must be >= 0")
     cavity_eps = args.eps_out if args.cavity_eps is None else args.cavity_eps
     q, xq, qlines = read_pqr(args.pqr)
-    points, conn, region_in, tris, marker = read_skinmesh(vtu, vtp)
+    points, conn, region_in, order = read_volume(vtu)
+    vtp = args.boundary or default_boundary_path(vtu, order)
+    tris, marker = read_boundary(vtp, order, points, vtu)
     check_markers(vtu, vtp, region_in, tris, marker)
-    msh, input_to_vertex, cell_input = build_mesh(points, conn)
+    msh, input_to_vertex, cell_input = build_mesh(points, conn, order)
     cell_region = region_in[cell_input]
     surface, surface_cell, outer = classify_facets(vtu, vtp, msh, input_to_vertex, cell_region, tris, marker)
 
@@ -535,9 +575,13 @@ def run(args):
     phi_reac_an = (u_sol.eval(xq, charge_cell) + u_h.eval(xq, charge_cell)).ravel()
     energy_an = 0.5 * float(np.sum(q * phi_reac_an)) * COULOMB_KJ_MOL_A
     energy = energy_an if args.reference == "analytic" else energy_mesh
+    # Region volumes of the mesh as the solver integrates it (curved cells included).
+    region_volume = {str(r): float(dolfinx.fem.assemble_scalar(dolfinx.fem.form(
+        dolfinx.fem.Constant(msh, 1.0) * dx(r), jit_params=JIT))) for r in (1, 2, 3)}
 
     result = {
         "mesh": os.path.abspath(vtu), "pqr": os.path.abspath(args.pqr), "degree": args.degree,
+        "geometry_order": order, "region_volume_A3": region_volume,
         "eps_in": args.eps_in, "eps_out": args.eps_out, "cavity_eps": cavity_eps,
         "ionic_strength": args.ionic_strength, "kappa_per_A": kappa, "temperature": args.temperature,
         "charges": int(len(q)), "total_charge": float(np.sum(q)),
@@ -581,7 +625,8 @@ def main(argv=None):
                     "(NAME.vtu + NAME.boundary.vtp from `skinmesh volume`).")
     ap.add_argument("mesh", help="NAME.vtu from `skinmesh volume` (NAME.boundary.vtp is read beside it)")
     ap.add_argument("pqr", help="PQR file with the point charges (x y z charge radius)")
-    ap.add_argument("--boundary", help="boundary triangles, default NAME.boundary.vtp")
+    ap.add_argument("--boundary", help="boundary triangles, default NAME.boundary.vtp (NAME.boundary.vtu for "
+                                       "a curved mesh)")
     ap.add_argument("--eps-in", type=float, default=1.0, help="dielectric constant of the molecule, region 1 (1)")
     ap.add_argument("--eps-out", type=float, default=78.54, help="dielectric constant of the solvent, region 2 (78.54)")
     ap.add_argument("--cavity-eps", type=float, default=None, help="dielectric constant of cavities, region 3 (eps-out)")
@@ -620,7 +665,7 @@ def main(argv=None):
             print(f"pb_solve: error: {args.json}: cannot write: {e.strerror}", file=sys.stderr)
             return 3
     r = result
-    print(f"mesh          {r['mesh']}: {r['tets']} tets (molecule {r['tets_by_region']['1']}, solvent "
+    print(f"mesh          {r['mesh']}: {r['tets']} {'curved ten-node ' if r['geometry_order'] == 2 else ''}tets (molecule {r['tets_by_region']['1']}, solvent "
           f"{r['tets_by_region']['2']}, cavity {r['tets_by_region']['3']}), {r['surface_triangles']} surface "
           f"+ {r['outer_triangles']} outer triangles")
     print(f"problem       P{r['degree']}, {r['dofs']} dofs; {r['charges']} charges (total {r['total_charge']:+.4f} e); "
