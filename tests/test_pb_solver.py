@@ -179,6 +179,8 @@ class BornIonCurved(Scratch):
         cls.vtu = mesh(cls.pqr, cls.dir, "born2", "--order", "2")
 
     def test_p2_within_five_hundredths_of_a_percent(self):
+        # Measured (2026-12-20): -228.611 kJ/mol, -0.0002 % of the analytic energy (flat: -0.475 %);
+        # molecule volume -0.002 % of the ball's (flat: -1.34 %).
         r = solve(self.vtu, self.pqr, "--degree", "2")
         e = r["energy_kj_mol"]
         exact = kirkwood.born_energy(1.0, 3.0)
@@ -211,6 +213,7 @@ class KirkwoodCurved(Scratch):
         cls.vtu = mesh(cls.pqr, cls.dir, "kirkwood2", "--order", "2")
 
     def test_p2_within_a_tenth_of_a_percent(self):
+        # Measured (2026-12-20): -288.952 kJ/mol, -0.008 % of the analytic energy (flat: -1.340 %).
         r = solve(self.vtu, self.pqr, "--degree", "2")
         e = r["energy_kj_mol"]
         exact = kirkwood.kirkwood_energy(KIRKWOOD_Q, KIRKWOOD_X, 3.0)
