@@ -253,14 +253,14 @@ CurvedMesh curve_mesh(const VolumeMesh& mesh, const DomainInfo& domain, const su
   // Exact positions (where each node belongs) and how far toward them each node goes.
   std::vector<Vec3> exact(n_edges);
   std::vector<double> blend(n_edges, 0.0);
+  std::vector<double> skin_gap(n_edges, 0.0);  // |f| / |grad f| at each projected node
   for (std::size_t e = 0; e < n_edges; ++e) {
     const Vec3& a = mesh.points[table.edges[e][0]];
     const Vec3& b = mesh.points[table.edges[e][1]];
     exact[e] = 0.5 * (a + b);
     if (kind[e] == EdgeKind::skin) {
       ++report.skin_edges;
-      double distance = 0.0;
-      if (project_onto_skin(skin, a, b, exact[e], distance)) {
+      if (project_onto_skin(skin, a, b, exact[e], skin_gap[e])) {
         blend[e] = 1.0;
       } else {
         ++report.unprojected_edges;
@@ -288,7 +288,7 @@ CurvedMesh curve_mesh(const VolumeMesh& mesh, const DomainInfo& domain, const su
     report.straightened_edges += placed[e] > blend[e];
     if (kind[e] == EdgeKind::straight || blend[e] != 1.0) continue;
     if (kind[e] == EdgeKind::skin) {
-      report.max_skin_distance = std::max(report.max_skin_distance, skin_distance(skin, curved.edge_nodes[e]));
+      report.max_skin_distance = std::max(report.max_skin_distance, skin_gap[e]);
     } else {
       report.max_sphere_distance = std::max(
           report.max_sphere_distance, std::abs((curved.edge_nodes[e] - domain.centre).norm() - domain.radius));
