@@ -452,8 +452,9 @@ void add_volume_command(CLI::App& app, std::function<int()>& selected) {
       "Mesh a molecule's skin surface and the volume around it: tets of the molecule (region 1), "
       "the solvent up to an outer boundary (2) and buried cavities (3), the surface kept exactly");
   command->footer(
-      "Outputs by extension: .vtu (VTK, with NAME.boundary.vtp of the boundary triangles), .msh "
-      "(Gmsh 4.1 with physical groups), .mesh (MEDIT); -o may be repeated.\n"
+      "Outputs by extension: .vtu (VTK, with NAME.boundary.vtp of the boundary triangles; "
+      "NAME.boundary.vtu with --order 2), .msh (Gmsh 4.1 with physical groups), .mesh (MEDIT); -o may be "
+      "repeated.\n"
       "Example: skinmesh volume 2lzt.pqr -o 2lzt.vtu -o 2lzt.msh --report 2lzt.json");
   auto options = std::make_shared<VolumeOptions>();
   command->add_option("-o,--output", options->outputs, "Volume mesh file(s); the extension picks the format")
