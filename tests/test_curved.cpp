@@ -145,19 +145,18 @@ struct Curved {
   double seconds = 0.0;
 };
 
-// The molecule meshed and curved once per program and parameter set.
-const Curved& curved_of(const std::string& file, double probe, sv::Backend backend = sv::Backend::tetgen) {
+// Atoms meshed and curved once per program, name (a file, or a made-up molecule) and parameters.
+const Curved& curved_atoms(const std::string& name, const std::vector<Vec3>& centres,
+                           const std::vector<double>& radii, double probe, sv::Backend backend) {
   static std::map<std::tuple<std::string, double, int>, std::unique_ptr<Curved>> cache;
-  auto& slot = cache[{file, probe, static_cast<int>(backend)}];
+  auto& slot = cache[{name, probe, static_cast<int>(backend)}];
   if (!slot) {
+    const std::string& file = name;
     auto fresh = std::make_unique<Curved>();
     Curved* c = fresh.get();
-    const auto molecule = skinmesh::io::read_molecule(kMoleculeDir + file);
-    std::vector<Vec3> centres;
-    for (const auto& p : molecule.positions) centres.emplace_back(p[0], p[1], p[2]);
     skinmesh::surface::SkinParameters skin_params;
     skin_params.probe = probe;
-    c->skin = std::make_unique<SkinModel>(centres, molecule.radii, skin_params);
+    c->skin = std::make_unique<SkinModel>(centres, radii, skin_params);
     c->rub = skinmesh::surface::rub_mesh(*c->skin, skinmesh::surface::compute_topology(*c->skin));
     sv::VolumeParameters params;
     params.backend = backend;
@@ -177,6 +176,27 @@ const Curved& curved_of(const std::string& file, double probe, sv::Backend backe
     slot = std::move(fresh);  // only once complete: a failed run is not cached half-made
   }
   return *slot;
+}
+
+// A molecule of the shared data folder.
+const Curved& curved_of(const std::string& file, double probe, sv::Backend backend = sv::Backend::tetgen) {
+  const auto molecule = skinmesh::io::read_molecule(kMoleculeDir + file);
+  std::vector<Vec3> centres;
+  for (const auto& p : molecule.positions) centres.emplace_back(p[0], p[1], p[2]);
+  return curved_atoms(file, centres, molecule.radii, probe, backend);
+}
+
+// A hollow ball of 40 atoms at probe 0: an outer shell and one cavity shell (boundary 3).
+const Curved& curved_hollow_ball() {
+  std::vector<Vec3> centres;
+  const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
+  const int n = 40;
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / n;
+    const double r = std::sqrt(1.0 - z * z);
+    centres.emplace_back(4.5 * r * std::cos(golden * i), 4.5 * r * std::sin(golden * i), 4.5 * z);
+  }
+  return curved_atoms("hollow ball", centres, std::vector<double>(n, 1.8), 0.0, sv::Backend::tetgen);
 }
 
 Vec3 point(const skinmesh::io::TetMeshData& d, int i) { return Vec3(d.points[i][0], d.points[i][1], d.points[i][2]); }
@@ -228,7 +248,7 @@ void expect_surface_nodes_on_skin(const Curved& c) {
   const auto& d = c.data;
   const auto nodes = boundary_edge_nodes(d, {sv::kBoundaryMolecularSurface, sv::kBoundaryCavitySurface});
   ASSERT_EQ(nodes.size(), c.result.curving.skin_edges);
-  std::size_t off = 0;
+  std::size_t off = 0, moved = 0;
   double worst = 0.0;
   for (const auto& [edge, n] : nodes) {
     const Vec3 x = point(d, n);
@@ -238,12 +258,14 @@ void expect_surface_nodes_on_skin(const Curved& c) {
       continue;
     }
     worst = std::max(worst, distance);
-    // On the skin and not the midpoint: the node really moved (the skin is curved everywhere).
     const Vec3 mid = 0.5 * (point(d, edge.first) + point(d, edge.second));
-    EXPECT_GT((x - mid).norm(), 1e-6 * (point(d, edge.first) - point(d, edge.second)).norm());
+    moved += (x - mid).norm() > 1e-6 * (point(d, edge.first) - point(d, edge.second)).norm();
   }
   EXPECT_EQ(off, c.result.curving.straightened_edges + c.result.curving.unprojected_edges);
   EXPECT_LE(worst, 1e-9);
+  // On the skin and, nearly always, away from the midpoint: the nodes really moved. (A chord can
+  // lie on the skin: the necks are hyperboloids of one sheet, which hold straight lines.)
+  EXPECT_GE(moved, nodes.size() * 9 / 10);
   // Straightening is the exception: at most 1 % of the skin edges.
   EXPECT_LE(off, nodes.size() / 100);
 }
@@ -295,6 +317,24 @@ TEST(CurvedMesh, BornIonSphereIsValidAndOnTheSkin) {
 TEST(CurvedMesh, GlycineWithProbeIsValidAndOnTheSkin) {
   // Every patch kind: spheres, hyperboloid necks and triangles, concave spheres.
   const Curved& c = curved_of("gly.pqr", 1.4);
+  expect_all_valid(c);
+  expect_surface_nodes_on_skin(c);
+  expect_outer_nodes_on_sphere(c);
+  expect_interior_nodes_straight(c);
+}
+
+TEST(CurvedMesh, CavitySurfaceNodesAreOnTheSkin) {
+  // Probe 0 makes deep crevices between the atoms; tets straightened there leave their nodes off
+  // the skin, counted.
+  const Curved& c = curved_hollow_ball();
+  const auto cavity = boundary_edge_nodes(c.data, {sv::kBoundaryCavitySurface});
+  ASSERT_GT(cavity.size(), 0u);
+  std::size_t on_skin = 0;
+  for (const auto& [edge, n] : cavity) {
+    const Vec3 x = point(c.data, n);
+    on_skin += std::abs(c.skin->value(x)) / c.skin->gradient(x).norm() <= 1e-9;
+  }
+  EXPECT_GE(on_skin + c.result.curving.straightened_edges, cavity.size());
   expect_all_valid(c);
   expect_surface_nodes_on_skin(c);
   expect_outer_nodes_on_sphere(c);
