@@ -39,6 +39,7 @@
 #include "skinmesh/surface/topology.hpp"
 #include "skinmesh/volume/tet_mesh_data.hpp"
 #include "skinmesh/volume/volume.hpp"
+#include "test_scratch.hpp"
 
 namespace sv = skinmesh::volume;
 namespace fs = std::filesystem;
@@ -401,11 +402,7 @@ TEST(CurvedMesh, StraighteningMakesAFoldedTetValid) {
 
 // ---- writers, read back ----
 
-std::string scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("skinmesh_curved_" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  return (dir / name).string();
-}
+std::string scratch(const std::string& name) { return (skinmesh_test::scratch_dir() / name).string(); }
 
 TEST(CurvedWriters, VtuRoundTripThroughVtk) {
   const Curved& c = curved_of("born-ion.pqr", 0.0);
