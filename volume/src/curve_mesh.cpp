@@ -154,13 +154,12 @@ EdgeTets tets_around_edges(const EdgeTable& table) {
 // Pulls the curved edges of every invalid tet back toward straight in steps of a quarter of the
 // offset, rechecking the tets around each changed edge, until every tet is valid. It ends: each
 // blend only falls, and with all blends 0 the mesh is the straight one, whose tets are
-// positively oriented. Returns the number of tets that had to be fixed; marks them in fixed.
+// positively oriented. Returns the number of tets that had to be fixed.
 std::size_t straighten_invalid_tets(const VolumeMesh& mesh, const EdgeTable& table,
-                                    const std::vector<Vec3>& exact, std::vector<double>& blend,
-                                    std::vector<char>& fixed) {
+                                    const std::vector<Vec3>& exact, std::vector<double>& blend) {
   constexpr double kStep = 0.25;
   const EdgeTets around = tets_around_edges(table);
-  fixed.assign(mesh.tets.size(), 0);
+  std::vector<char> fixed(mesh.tets.size(), 0);
   std::vector<int> queue;
   std::vector<char> queued(mesh.tets.size(), 0);
   for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
@@ -192,6 +191,90 @@ std::size_t straighten_invalid_tets(const VolumeMesh& mesh, const EdgeTable& tab
     }
   }
   return count;
+}
+
+// Where each edge's node belongs (exact) and how far toward it the node goes (blend: 1 there,
+// 0 at the straight midpoint), as curve_mesh starts and straightening changes them.
+struct EdgeTargets {
+  std::vector<Vec3> exact;
+  std::vector<double> blend;
+  std::vector<double> skin_gap;  // |f| / |grad f| of each projected skin node
+};
+
+// Skin edges' nodes projected onto the skin, sphere edges' onto the sphere, the rest at their
+// midpoints; counts the edges of each kind and the failed projections in report.
+EdgeTargets place_edge_nodes(const VolumeMesh& mesh, const EdgeTable& table, const std::vector<EdgeKind>& kind,
+                             const DomainInfo& domain, const surface::SkinModel& skin, CurvingReport& report) {
+  const std::size_t n_edges = table.edges.size();
+  EdgeTargets targets{std::vector<Vec3>(n_edges), std::vector<double>(n_edges, 0.0),
+                      std::vector<double>(n_edges, 0.0)};
+  for (std::size_t e = 0; e < n_edges; ++e) {
+    const Vec3& a = mesh.points[table.edges[e][0]];
+    const Vec3& b = mesh.points[table.edges[e][1]];
+    targets.exact[e] = 0.5 * (a + b);
+    if (kind[e] == EdgeKind::skin) {
+      ++report.skin_edges;
+      if (project_onto_skin(skin, a, b, targets.exact[e], targets.skin_gap[e])) {
+        targets.blend[e] = 1.0;
+      } else {
+        ++report.unprojected_edges;
+      }
+    } else if (kind[e] == EdgeKind::sphere) {
+      ++report.sphere_edges;
+      targets.exact[e] = domain.centre + domain.radius * (targets.exact[e] - domain.centre).normalized();
+      targets.blend[e] = 1.0;
+    }
+  }
+  report.edge_nodes = n_edges;
+  return targets;
+}
+
+// The node positions and the ten- and six-node element lists (edge e's node is point
+// mesh.points.size() + e).
+CurvedMesh assemble_curved_mesh(const VolumeMesh& mesh, const EdgeTable& table, const EdgeTargets& targets) {
+  CurvedMesh curved;
+  curved.edges = table.edges;
+  curved.edge_nodes.resize(table.edges.size());
+  for (std::size_t e = 0; e < table.edges.size(); ++e) {
+    const Vec3 mid = 0.5 * (mesh.points[table.edges[e][0]] + mesh.points[table.edges[e][1]]);
+    curved.edge_nodes[e] = mid + targets.blend[e] * (targets.exact[e] - mid);
+  }
+  const int first_node = static_cast<int>(mesh.points.size());
+  curved.tets.resize(mesh.tets.size());
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+    for (int k = 0; k < 4; ++k) curved.tets[t][k] = mesh.tets[t][k];
+    for (int k = 0; k < 6; ++k) curved.tets[t][4 + k] = first_node + table.tet_edges[t][k];
+  }
+  curved.triangles.resize(mesh.boundary_triangles.size());
+  for (std::size_t t = 0; t < mesh.boundary_triangles.size(); ++t) {
+    for (int k = 0; k < 3; ++k) curved.triangles[t][k] = mesh.boundary_triangles[t][k];
+    for (int k = 0; k < 3; ++k) curved.triangles[t][3 + k] = first_node + table.triangle_edges[t][k];
+  }
+  return curved;
+}
+
+// The final figures: distances of the nodes left on the skin and the sphere, every tet's
+// smallest control value against its straight volume, and the tets still invalid (none, unless
+// the straight mesh itself had a tet of volume <= 0).
+void measure_curved_mesh(const VolumeMesh& mesh, const EdgeTable& table, const std::vector<EdgeKind>& kind,
+                         const EdgeTargets& targets, const DomainInfo& domain, const CurvedMesh& curved,
+                         CurvingReport& report) {
+  for (std::size_t e = 0; e < table.edges.size(); ++e) {
+    if (kind[e] == EdgeKind::straight || targets.blend[e] != 1.0) continue;
+    if (kind[e] == EdgeKind::skin) {
+      report.max_skin_distance = std::max(report.max_skin_distance, targets.skin_gap[e]);
+    } else {
+      report.max_sphere_distance = std::max(
+          report.max_sphere_distance, std::abs((curved.edge_nodes[e] - domain.centre).norm() - domain.radius));
+    }
+  }
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+    const std::array<Vec3, 10> nodes = tet_nodes(mesh, table, t, targets.exact, targets.blend);
+    const double straight = det3(nodes[1] - nodes[0], nodes[2] - nodes[0], nodes[3] - nodes[0]);
+    const double lowest = min_coefficient(nodes);
+    report.invalid_tets += lowest <= 0.0;
+    if (straight > 0.0) report.min_scaled_jacobian = std::min(report.min_scaled_jacobian, lowest / straight);
+  }
 }
 
 }  // namespace
@@ -248,70 +331,15 @@ CurvedMesh curve_mesh(const VolumeMesh& mesh, const DomainInfo& domain, const su
   report.order = 2;
   const EdgeTable table = build_edges(mesh);
   const std::vector<EdgeKind> kind = classify_edges(mesh, table, domain);
-  const std::size_t n_edges = table.edges.size();
-
-  // Exact positions (where each node belongs) and how far toward them each node goes.
-  std::vector<Vec3> exact(n_edges);
-  std::vector<double> blend(n_edges, 0.0);
-  std::vector<double> skin_gap(n_edges, 0.0);  // |f| / |grad f| at each projected node
-  for (std::size_t e = 0; e < n_edges; ++e) {
-    const Vec3& a = mesh.points[table.edges[e][0]];
-    const Vec3& b = mesh.points[table.edges[e][1]];
-    exact[e] = 0.5 * (a + b);
-    if (kind[e] == EdgeKind::skin) {
-      ++report.skin_edges;
-      if (project_onto_skin(skin, a, b, exact[e], skin_gap[e])) {
-        blend[e] = 1.0;
-      } else {
-        ++report.unprojected_edges;
-      }
-    } else if (kind[e] == EdgeKind::sphere) {
-      ++report.sphere_edges;
-      exact[e] = domain.centre + domain.radius * (exact[e] - domain.centre).normalized();
-      blend[e] = 1.0;
-    }
-  }
+  EdgeTargets targets = place_edge_nodes(mesh, table, kind, domain, skin, report);
   for (const auto& te : table.tet_edges) {
-    report.curved_tets += std::any_of(te.begin(), te.end(), [&](int e) { return blend[e] > 0.0; });
+    report.curved_tets += std::any_of(te.begin(), te.end(), [&](int e) { return targets.blend[e] > 0.0; });
   }
-
-  const std::vector<double> placed = blend;
-  std::vector<char> fixed;
-  report.straightened_tets = straighten_invalid_tets(mesh, table, exact, blend, fixed);
-
-  CurvedMesh curved;
-  curved.edges = table.edges;
-  curved.edge_nodes.resize(n_edges);
-  for (std::size_t e = 0; e < n_edges; ++e) {
-    const Vec3 mid = 0.5 * (mesh.points[table.edges[e][0]] + mesh.points[table.edges[e][1]]);
-    curved.edge_nodes[e] = mid + blend[e] * (exact[e] - mid);
-    report.straightened_edges += placed[e] > blend[e];
-    if (kind[e] == EdgeKind::straight || blend[e] != 1.0) continue;
-    if (kind[e] == EdgeKind::skin) {
-      report.max_skin_distance = std::max(report.max_skin_distance, skin_gap[e]);
-    } else {
-      report.max_sphere_distance = std::max(
-          report.max_sphere_distance, std::abs((curved.edge_nodes[e] - domain.centre).norm() - domain.radius));
-    }
-  }
-  report.edge_nodes = n_edges;
-
-  const int first_node = static_cast<int>(mesh.points.size());
-  curved.tets.resize(mesh.tets.size());
-  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
-    for (int k = 0; k < 4; ++k) curved.tets[t][k] = mesh.tets[t][k];
-    for (int k = 0; k < 6; ++k) curved.tets[t][4 + k] = first_node + table.tet_edges[t][k];
-    const std::array<Vec3, 10> nodes = tet_nodes(mesh, table, t, exact, blend);
-    const double straight = det3(nodes[1] - nodes[0], nodes[2] - nodes[0], nodes[3] - nodes[0]);
-    const double lowest = min_coefficient(nodes);
-    report.invalid_tets += lowest <= 0.0;
-    if (straight > 0.0) report.min_scaled_jacobian = std::min(report.min_scaled_jacobian, lowest / straight);
-  }
-  curved.triangles.resize(mesh.boundary_triangles.size());
-  for (std::size_t t = 0; t < mesh.boundary_triangles.size(); ++t) {
-    for (int k = 0; k < 3; ++k) curved.triangles[t][k] = mesh.boundary_triangles[t][k];
-    for (int k = 0; k < 3; ++k) curved.triangles[t][3 + k] = first_node + table.triangle_edges[t][k];
-  }
+  const std::vector<double> placed = targets.blend;
+  report.straightened_tets = straighten_invalid_tets(mesh, table, targets.exact, targets.blend);
+  for (std::size_t e = 0; e < placed.size(); ++e) report.straightened_edges += placed[e] > targets.blend[e];
+  const CurvedMesh curved = assemble_curved_mesh(mesh, table, targets);
+  measure_curved_mesh(mesh, table, kind, targets, domain, curved, report);
   return curved;
 }
 
