@@ -34,7 +34,9 @@ SkinSurface mesh_molecule_surface(const io::Molecule& molecule, const surface::S
   const std::vector<surface::Vec3> centres = atom_centres(molecule);
 
   Phase model_phase(hooks.progress, "building the skin model");
-  const surface::SkinModel model = build_skin_model(molecule, centres, skin);
+  std::optional<surface::SkinModel> built;
+  built.emplace(build_skin_model(molecule, centres, skin));
+  const surface::SkinModel& model = *built;
   result.seconds.model = model_phase.end();
   result.balls = model.num_balls();
   if (hooks.check_model) hooks.check_model(model);
@@ -46,6 +48,7 @@ SkinSurface mesh_molecule_surface(const io::Molecule& molecule, const surface::S
   Phase mesh_phase(hooks.progress, "meshing the surface");
   result.rub = surface::rub_mesh(model, result.topology, rub);
   result.seconds.mesh = mesh_phase.end();
+  if (hooks.keep_model) result.model = std::move(built);
   return result;
 }
 

@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <optional>
 
 #include "progress.hpp"
 #include "skinmesh/io/molecule.hpp"
@@ -23,6 +24,7 @@ struct SkinSurface {
   surface::SkinTopology topology;
   surface::RubResult rub;  // the mesh, with the mesher's retained triangulation and warnings
   SurfacePipelineSeconds seconds;
+  std::optional<surface::SkinModel> model;  // with SurfacePipelineHooks::keep_model only
 };
 
 struct SurfacePipelineHooks {
@@ -31,10 +33,13 @@ struct SurfacePipelineHooks {
   Progress* progress = nullptr;
   // Called with the model before any further work (e.g. size_guard's check_run_size); may throw.
   std::function<void(const surface::SkinModel&)> check_model;
+  // Keep the skin model in the result (curved volume meshes project onto it).
+  bool keep_model = false;
 };
 
 // Builds the skin model of the molecule's atoms (build_skin_model: no ball is an InputError),
-// its topology and the RUB mesh of its surface. The model is gone when this returns.
+// its topology and the RUB mesh of its surface. The model is gone when this returns, unless
+// hooks.keep_model.
 SkinSurface mesh_molecule_surface(const io::Molecule& molecule, const surface::SkinParameters& skin,
                                   const surface::RubParameters& rub, const SurfacePipelineHooks& hooks = {});
 

@@ -8,6 +8,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -78,6 +79,7 @@ struct CompareOptions {
 // The surface the volume stage starts from, with the figures the reports quote.
 struct SurfaceStage {
   io::Molecule molecule;
+  std::optional<surface::SkinModel> model;  // kept for curving (--order 2)
   surface::RubResult rub;
   std::size_t shells = 0, cavities = 0;
   double seconds_read = 0, seconds_model = 0, seconds_topology = 0, seconds_surface = 0;
@@ -95,8 +97,10 @@ SurfaceStage make_surface(const CommonOptions& options, Progress& progress) {
   hooks.check_model = [&](const surface::SkinModel& model) {
     check_run_size(model, options.rub, &options.volume, options.force);
   };
+  hooks.keep_model = options.volume.order == 2;
   SkinSurface surface = mesh_molecule_surface(stage.molecule, options.input.skin_parameters(), options.rub, hooks);
   stage.rub = std::move(surface.rub);
+  stage.model = std::move(surface.model);
   stage.seconds_model = surface.seconds.model;
   stage.seconds_topology = surface.seconds.topology;
   stage.seconds_surface = surface.seconds.mesh;
@@ -160,7 +164,7 @@ int run_volume(const VolumeOptions& options) {
   // A backend's refusal names the molecule it came from (the triangles are in the message).
   const volume::VolumeResult result = [&] {
     try {
-      return volume::mesh_volume(stage.rub, o.volume);
+      return volume::mesh_volume(stage.rub, o.volume, &*stage.model);
     } catch (const volume::VolumeError& e) {
       throw volume::VolumeError(o.input.path + ": volume mesh failed: " + e.what(), e.offending_triangles());
     }
@@ -449,8 +453,9 @@ void add_volume_command(CLI::App& app, std::function<int()>& selected) {
       "Mesh a molecule's skin surface and the volume around it: tets of the molecule (region 1), "
       "the solvent up to an outer boundary (2) and buried cavities (3), the surface kept exactly");
   command->footer(
-      "Outputs by extension: .vtu (VTK, with NAME.boundary.vtp of the boundary triangles), .msh "
-      "(Gmsh 4.1 with physical groups), .mesh (MEDIT); -o may be repeated.\n"
+      "Outputs by extension: .vtu (VTK, with NAME.boundary.vtp of the boundary triangles; "
+      "NAME.boundary.vtu with --order 2), .msh (Gmsh 4.1 with physical groups), .mesh (MEDIT); -o may be "
+      "repeated.\n"
       "Example: skinmesh volume 2lzt.pqr -o 2lzt.vtu -o 2lzt.msh --report 2lzt.json");
   auto options = std::make_shared<VolumeOptions>();
   command->add_option("-o,--output", options->outputs, "Volume mesh file(s); the extension picks the format")
@@ -459,13 +464,20 @@ void add_volume_command(CLI::App& app, std::function<int()>& selected) {
   command->add_option("--backend", options->common.backend, backend_help())
       ->check(backend_choice())
       ->capture_default_str();
+  command
+      ->add_option("--order", options->common.volume.order,
+                   "Geometric order: 1 linear tets, 2 ten-node tets with their surface edges' nodes on the "
+                   "skin and outer-sphere edges' on the sphere (.vtu: VTK_QUADRATIC_TETRA, boundary in "
+                   "NAME.boundary.vtu; .msh: tet10/triangle6; .mesh: TetrahedraP2/TrianglesP2)")
+      ->check(CLI::IsMember({1, 2}))
+      ->capture_default_str();
   add_common_options(*command, options->common);
   command->callback([options, &selected] {
     check_common(options->common);
     std::vector<NamedPath> outputs;
     for (const std::string& path : options->outputs) outputs.push_back({"--output", path});
     if (!options->common.report_path.empty()) outputs.push_back({"--report", options->common.report_path});
-    check_output_paths({{"MOLECULE", options->common.input.path}}, outputs);
+    check_output_paths({{"MOLECULE", options->common.input.path}}, outputs, options->common.volume.order);
     selected = [options] { return run_volume(*options); };
   });
 }
