@@ -287,47 +287,18 @@ std::vector<VertexHandle> insert_points(Tr& tr, const std::vector<WeightedPoint>
   return vertex;
 }
 
-// The facet of each kept surface triangle; throws when some are not facets.
-std::vector<Tr::Facet> surface_facets(const Tr& tr, const Domain& domain,
-                                      const std::vector<VertexHandle>& vertex) {
-  std::vector<Tr::Facet> facets;
-  std::size_t lost = 0;
-  int first_lost = -1;
-  for (std::size_t t = 0; t < domain.outer_first; ++t) {
-    const auto& tri = domain.triangles[t];
-    CellHandle cell;
-    int i = 0, j = 0, k = 0;
-    if (tr.is_facet(vertex[tri[0]], vertex[tri[1]], vertex[tri[2]], cell, i, j, k)) {
-      facets.emplace_back(cell, 6 - i - j - k);
-    } else {
-      if (lost++ == 0) first_lost = domain.surface_triangle[t];
-      facets.emplace_back(CellHandle(), -1);
-    }
-  }
-  if (lost > 0) {
-    // Before refinement: the surface is not Delaunay there (it always is for a RUB mesh);
-    // after it: the protection failed. Either way the surface would not be kept.
-    throw VolumeError("cgal: " + std::to_string(lost) +
-                          " surface triangles are not facets of the Delaunay triangulation "
-                          "(first: surface triangle " + std::to_string(first_lost) + ")",
-                      {first_lost});
-  }
-  return facets;
+// The facet of each kept surface triangle; throws when some are not facets. Before refinement
+// the surface is not Delaunay there (it always is for a RUB mesh); after it, the protection
+// failed. Either way the surface would not be kept.
+std::vector<Tr::Facet> surface_facets(const Tr& tr, const Domain& domain, const std::vector<VertexHandle>& vertex) {
+  return kept_facets(tr, domain, vertex, "cgal", "the Delaunay triangulation");
 }
 
 // For each RUB triangle, the smallest empty sphere through its vertices: centred at the point
 // of its dual segment nearest its circumcentre.
 ProtectingBalls forbidden_balls(const Tr& tr, const Domain& domain, const std::vector<Tr::Facet>& facets) {
-  ProtectingBalls balls;
-  for (std::size_t t = 0; t < domain.outer_first; ++t) {
-    const auto& tri = domain.triangles[t];
-    const CellHandle c1 = facets[t].first, c2 = c1->neighbor(facets[t].second);
-    balls.add(smallest_empty_ball(domain.points[tri[0]], domain.points[tri[1]], domain.points[tri[2]],
-                                  to_vec(c1->weighted_circumcenter(tr.geom_traits())),
-                                  to_vec(c2->weighted_circumcenter(tr.geom_traits()))));
-  }
-  balls.build();
-  return balls;
+  return protecting_balls_of(domain, facets,
+                             [&tr](const CellHandle& c) { return to_vec(c->weighted_circumcenter(tr.geom_traits())); });
 }
 
 // The RUB triangles and the convex hull's facets as the complex's surface, for the optimizers.

@@ -5,9 +5,11 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
+#include "domain.hpp"
 #include "skinmesh/volume/volume.hpp"
 
 namespace skinmesh::volume::detail {
@@ -41,5 +43,53 @@ class ProtectingBalls {
   double cell_ = 1.0;
   std::unordered_map<std::int64_t, std::vector<int>> grid_;
 };
+
+// The facet of each kept surface triangle (domain.triangles before outer_first) in tr, as
+// (cell, index) with finite cells on both sides; vertex[d] is the handle of domain point d.
+// Throws a VolumeError counting the triangles that are not such facets and naming the first;
+// `who` and `triangulation` say whose triangulation it is, for the message.
+template <class Tr, class VertexHandles>
+std::vector<typename Tr::Facet> kept_facets(const Tr& tr, const Domain& domain, const VertexHandles& vertex,
+                                            const std::string& who, const std::string& triangulation) {
+  std::vector<typename Tr::Facet> facets;
+  facets.reserve(domain.outer_first);
+  std::size_t missing = 0;
+  int first_missing = -1;
+  for (std::size_t t = 0; t < domain.outer_first; ++t) {
+    const auto& tri = domain.triangles[t];
+    typename Tr::Cell_handle cell;
+    int i = 0, j = 0, k = 0;
+    if (tr.is_facet(vertex[tri[0]], vertex[tri[1]], vertex[tri[2]], cell, i, j, k)) {
+      const int f = 6 - i - j - k;
+      if (!tr.is_infinite(cell) && !tr.is_infinite(cell->neighbor(f))) {
+        facets.emplace_back(cell, f);
+        continue;
+      }
+    }
+    if (missing++ == 0) first_missing = domain.surface_triangle[t];
+    facets.emplace_back(typename Tr::Cell_handle(), -1);
+  }
+  if (missing > 0) {
+    throw VolumeError(who + ": " + std::to_string(missing) + " surface triangles are not inner facets of " +
+                          triangulation + " (first: surface triangle " + std::to_string(first_missing) + ")",
+                      {first_missing});
+  }
+  return facets;
+}
+
+// The protecting balls of the kept facets (kept_facets' result); centre(cell) is a cell's
+// circumcentre (weighted, for a regular triangulation) as a Vec3.
+template <class Facet, class Centre>
+ProtectingBalls protecting_balls_of(const Domain& domain, const std::vector<Facet>& facets, Centre centre) {
+  ProtectingBalls balls;
+  for (std::size_t t = 0; t < facets.size(); ++t) {
+    const auto& tri = domain.triangles[t];
+    const auto c1 = facets[t].first, c2 = c1->neighbor(facets[t].second);
+    balls.add(smallest_empty_ball(domain.points[tri[0]], domain.points[tri[1]], domain.points[tri[2]], centre(c1),
+                                  centre(c2)));
+  }
+  balls.build();
+  return balls;
+}
 
 }  // namespace skinmesh::volume::detail

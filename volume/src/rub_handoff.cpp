@@ -189,38 +189,12 @@ void seed_from_retained(const Domain& domain, const surface::RubResult& rub, See
   }
 
   // Every kept triangle must be a facet; its protecting ball is the smallest empty sphere through it.
-  seeded.protecting = ProtectingBalls();
   const auto circumcentre = dt.geom_traits().construct_circumcenter_3_object();
-  std::size_t missing = 0;
-  int first_missing = -1;
-  for (std::size_t t = 0; t < domain.outer_first; ++t) {
-    const auto& tri = domain.triangles[t];
-    Cell_handle c;
-    int i = 0, j = 0, k = 0;
-    if (!dt.is_facet(seeded.domain_vertex[tri[0]], seeded.domain_vertex[tri[1]], seeded.domain_vertex[tri[2]], c, i, j,
-                     k)) {
-      if (missing++ == 0) first_missing = domain.surface_triangle[t];
-      continue;
-    }
-    const Cell_handle n = c->neighbor(6 - i - j - k);
-    if (dt.is_infinite(c) || dt.is_infinite(n)) {
-      if (missing++ == 0) first_missing = domain.surface_triangle[t];
-      continue;
-    }
-    auto centre = [&](const Cell_handle& cell) {
-      return to_vec(circumcentre(cell->vertex(0)->point(), cell->vertex(1)->point(), cell->vertex(2)->point(),
-                                 cell->vertex(3)->point()));
-    };
-    seeded.protecting.add(smallest_empty_ball(domain.points[tri[0]], domain.points[tri[1]], domain.points[tri[2]],
-                                              centre(c), centre(n)));
-  }
-  if (missing > 0) {
-    throw VolumeError("rub: " + std::to_string(missing) +
-                          " surface triangles are not inner facets of the retained triangulation (first: surface "
-                          "triangle " + std::to_string(first_missing) + ")",
-                      {first_missing});
-  }
-  seeded.protecting.build();
+  const auto facets = kept_facets(dt, domain, seeded.domain_vertex, "rub", "the retained triangulation");
+  seeded.protecting = protecting_balls_of(domain, facets, [&circumcentre](const Cell_handle& cell) {
+    return to_vec(circumcentre(cell->vertex(0)->point(), cell->vertex(1)->point(), cell->vertex(2)->point(),
+                               cell->vertex(3)->point()));
+  });
   seeded.outer_inradius = outer_inradius(domain);
 }
 
