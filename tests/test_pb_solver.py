@@ -75,6 +75,17 @@ def molecule_radius(vtu):
     return (3.0 * vol / (4.0 * math.pi)) ** (1.0 / 3.0)
 
 
+def check_energy(test, label, r, exact, own, a_mesh, bound_sphere, bound_mesh_sphere):
+    """Prints the solver's energy against the analytic one for the 3 A sphere (exact) and for the
+    sphere of the mesh's molecule volume (own, radius a_mesh), and holds it within both bounds."""
+    e = r["energy_kj_mol"]
+    print(f"{label}: {e:.3f} kJ/mol, analytic {exact:.3f} ({(e - exact) / abs(exact) * 100:+.3f} %), "
+          f"on the mesh's volume radius {a_mesh:.4f} A {own:.3f} ({(e - own) / abs(own) * 100:+.3f} %), "
+          f"{r['dofs']} dofs, {r['seconds']['total']:.1f} s")
+    test.assertLess(abs(e - exact), bound_sphere * abs(exact))
+    test.assertLess(abs(e - own), bound_mesh_sphere * abs(own))
+
+
 class Scratch(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -104,22 +115,16 @@ class BornIon(Scratch):
 
     def check(self, degree, bound_sphere, bound_mesh_sphere):
         r = solve(self.vtu, self.pqr, "--degree", str(degree))
-        e = r["energy_kj_mol"]
-        exact = kirkwood.born_energy(1.0, 3.0)
-        own = kirkwood.born_energy(1.0, self.a_mesh)
-        print(f"Born P{degree}: {e:.3f} kJ/mol, analytic {exact:.3f} ({(e - exact) / abs(exact) * 100:+.3f} %), "
-              f"on the mesh's volume radius {self.a_mesh:.4f} A {own:.3f} ({(e - own) / abs(own) * 100:+.3f} %), "
-              f"{r['dofs']} dofs, {r['seconds']['total']:.1f} s")
         self.assertEqual(r["surface_triangles"], 870)
-        self.assertLess(abs(e - exact), bound_sphere * abs(exact))
-        self.assertLess(abs(e - own), bound_mesh_sphere * abs(own))
+        check_energy(self, f"Born P{degree}", r, kirkwood.born_energy(1.0, 3.0),
+                     kirkwood.born_energy(1.0, self.a_mesh), self.a_mesh, bound_sphere, bound_mesh_sphere)
 
     def test_p2_within_half_a_percent(self):
-        # Measured (2026-12-17): -229.698 kJ/mol, -0.476 % of -228.611; -0.024 % of the volume sphere's.
+        # Measured (2026-12-20, rub): -229.706 kJ/mol, -0.479 % of -228.611; -0.028 % of the volume sphere's.
         self.check(2, 0.005, 0.001)
 
     def test_p1(self):
-        # Measured: -228.677 (-0.03 %); +0.42 % of the volume sphere's (P1's own error, opposite sign).
+        # Measured: -228.689 (-0.03 %); +0.42 % of the volume sphere's (P1's own error, opposite sign).
         self.check(1, 0.005, 0.008)
 
     def test_homogeneous_dielectric_gives_zero(self):
@@ -151,21 +156,17 @@ class KirkwoodSphere(Scratch):
 
     def check(self, degree, bound_sphere, bound_mesh_sphere):
         r = solve(self.vtu, self.pqr, "--degree", str(degree))
-        e = r["energy_kj_mol"]
-        exact = kirkwood.kirkwood_energy(KIRKWOOD_Q, KIRKWOOD_X, 3.0)
-        own = kirkwood.kirkwood_energy(KIRKWOOD_Q, KIRKWOOD_X, self.a_mesh)
-        print(f"Kirkwood P{degree}: {e:.3f} kJ/mol, analytic {exact:.3f} ({(e - exact) / abs(exact) * 100:+.3f} %), "
-              f"volume radius {self.a_mesh:.4f} A {own:.3f} ({(e - own) / abs(own) * 100:+.3f} %)")
         self.assertEqual(r["charges"], 3)
-        self.assertLess(abs(e - exact), bound_sphere * abs(exact))
-        self.assertLess(abs(e - own), bound_mesh_sphere * abs(own))
+        check_energy(self, f"Kirkwood P{degree}", r, kirkwood.kirkwood_energy(KIRKWOOD_Q, KIRKWOOD_X, 3.0),
+                     kirkwood.kirkwood_energy(KIRKWOOD_Q, KIRKWOOD_X, self.a_mesh), self.a_mesh, bound_sphere,
+                     bound_mesh_sphere)
 
     def test_p2(self):
-        # Measured (2026-12-17): -292.700 kJ/mol, -1.305 % of -288.930; -0.006 % of the volume sphere's.
+        # Measured (2026-12-20, rub): -292.663 kJ/mol, -1.292 % of -288.930; +0.007 % of the volume sphere's.
         self.check(2, 0.016, 0.002)
 
     def test_p1(self):
-        # Measured: -289.672 (-0.26 %); +1.0 % of the volume sphere's.
+        # Measured: -290.737 (-0.63 %); +0.67 % of the volume sphere's.
         self.check(1, 0.016, 0.015)
 
 
@@ -179,8 +180,8 @@ class BornIonCurved(Scratch):
         cls.vtu = mesh(cls.pqr, cls.dir, "born2", "--order", "2")
 
     def test_p2_within_five_hundredths_of_a_percent(self):
-        # Measured (2026-12-20): -228.611 kJ/mol, -0.0002 % of the analytic energy (flat: -0.475 %);
-        # molecule volume -0.002 % of the ball's (flat: -1.34 %).
+        # Measured (2026-12-20, rub): -228.612 kJ/mol, -0.0004 % of the analytic energy (flat: -0.479 %);
+        # molecule volume radius 3.0000 A to four decimals (flat: 2.9865 A).
         r = solve(self.vtu, self.pqr, "--degree", "2")
         e = r["energy_kj_mol"]
         exact = kirkwood.born_energy(1.0, 3.0)
@@ -213,7 +214,8 @@ class KirkwoodCurved(Scratch):
         cls.vtu = mesh(cls.pqr, cls.dir, "kirkwood2", "--order", "2")
 
     def test_p2_within_a_tenth_of_a_percent(self):
-        # Measured (2026-12-20): -288.952 kJ/mol, -0.008 % of the analytic energy (flat: -1.340 %).
+        # Measured (2026-12-20, rub): -288.781 kJ/mol, +0.052 % of the analytic energy (flat: -1.292 %;
+        # TetGen's finer mesh: -0.008 %).
         r = solve(self.vtu, self.pqr, "--degree", "2")
         e = r["energy_kj_mol"]
         exact = kirkwood.kirkwood_energy(KIRKWOOD_Q, KIRKWOOD_X, 3.0)

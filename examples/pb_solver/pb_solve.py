@@ -106,6 +106,21 @@ def _vtk_int_array(data, name, path, what):
     return ns.vtk_to_numpy(arr).astype(np.int64)
 
 
+def _read_grid(path):
+    """The VTK UnstructuredGrid in the .vtu at path; InputError when it is missing, unreadable or empty."""
+    import vtk
+
+    if not os.path.isfile(path):
+        raise InputError(f"{path}: no such file")
+    reader = vtk.vtkXMLUnstructuredGridReader()
+    reader.SetFileName(path)
+    reader.Update()
+    grid = reader.GetOutput()
+    if reader.GetErrorCode() != 0 or grid is None or grid.GetNumberOfCells() == 0:
+        raise InputError(f"{path}: not a readable VTK UnstructuredGrid with cells")
+    return grid
+
+
 def read_volume(vtu_path):
     """Points, tets (VTK node order), regions and geometric order (1 or 2) of the .vtu.
 
@@ -115,14 +130,7 @@ def read_volume(vtu_path):
     import vtk
     import vtk.util.numpy_support as ns
 
-    if not os.path.isfile(vtu_path):
-        raise InputError(f"{vtu_path}: no such file")
-    reader = vtk.vtkXMLUnstructuredGridReader()
-    reader.SetFileName(vtu_path)
-    reader.Update()
-    grid = reader.GetOutput()
-    if reader.GetErrorCode() != 0 or grid is None or grid.GetNumberOfCells() == 0:
-        raise InputError(f"{vtu_path}: not a readable VTK UnstructuredGrid with cells")
+    grid = _read_grid(vtu_path)
     points = ns.vtk_to_numpy(grid.GetPoints().GetData()).astype(np.float64)
     types = ns.vtk_to_numpy(grid.GetCellTypesArray())
     order = 2 if types[0] == vtk.VTK_QUADRATIC_TETRA else 1
@@ -161,12 +169,7 @@ def read_boundary(vtp_path, order, points, vtu_path):
             raise InputError(f"{vtp_path}: polygons other than triangles")
         tris = ns.vtk_to_numpy(polys.GetConnectivityArray()).astype(np.int64).reshape(-1, 3)
     else:
-        preader = vtk.vtkXMLUnstructuredGridReader()
-        preader.SetFileName(vtp_path)
-        preader.Update()
-        poly = preader.GetOutput()
-        if preader.GetErrorCode() != 0 or poly is None or poly.GetNumberOfCells() == 0:
-            raise InputError(f"{vtp_path}: not a readable VTK UnstructuredGrid with cells")
+        poly = _read_grid(vtp_path)
         types = ns.vtk_to_numpy(poly.GetCellTypesArray())
         if np.any(types != vtk.VTK_QUADRATIC_TRIANGLE):
             raise InputError(f"{vtp_path}: {int(np.sum(types != vtk.VTK_QUADRATIC_TRIANGLE))} cells are not "
