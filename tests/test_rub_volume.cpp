@@ -198,6 +198,20 @@ TEST(RubVolume, TwoLysozymeShellsAtProbeZero) {
   EXPECT_EQ(cavities, 63u);
 }
 
+TEST(RubVolume, MaxVolumeHoldsForEveryTet) {
+  // The size rule alone would leave tets of up to about twice the volume of the regular tet of
+  // the capped edge; the volume bound is refined and improved for on its own.
+  const RubResult& rub = rub_of("born-ion.pqr", 0.0);
+  sv::VolumeParameters p = rub_params();
+  p.max_volume = 20.0;
+  const sv::VolumeResult r = sv::mesh_volume(rub, p);
+  EXPECT_TRUE(r.conformity.surface_exact);
+  EXPECT_LE(r.quality.volume.max, 20.0 * (1 + 1e-9));
+  for (const sv::TargetCheck& t : r.targets) EXPECT_TRUE(t.met) << t.name << ": " << t.achieved;
+  EXPECT_GE(r.quality.min_dihedral.min, 18.0);
+  EXPECT_LE(r.quality.max_dihedral.max, 150.0);
+}
+
 TEST(RubVolume, Deterministic) {
   const RubResult& rub = rub_of("gly.pqr", 1.4);
   const sv::VolumeResult a = sv::mesh_volume(rub, rub_params());

@@ -523,6 +523,7 @@ TEST(VolumeTetgen, MaxVolumeAndSteinerOption) {
   const RubResult& rub = rub_of("born-ion.pqr", 0.0);
   const SurfaceMesh& surface = rub.mesh;
   sv::VolumeParameters p;
+  p.backend = sv::Backend::tetgen;
   p.max_volume = 20.0;
   const sv::VolumeResult r = sv::mesh_volume(rub, p);
   print_figures("born-ion, max volume 20", r);
@@ -540,6 +541,7 @@ TEST(VolumeTetgen, MaxVolumeAndSteinerOption) {
   EXPECT_LT(above, r.mesh.tets.size() / 100);
   // With Steiner points allowed the surface may be split: the report must say so.
   sv::VolumeParameters steiner;
+  steiner.backend = sv::Backend::tetgen;
   steiner.allow_surface_steiner = true;
   const sv::VolumeResult s = sv::mesh_volume(rub, steiner);
   print_figures("born-ion, surface Steiner points allowed", s);

@@ -27,14 +27,16 @@ constexpr std::size_t kMaxCavity = 48;  // tets a vertex insertion may replace
 constexpr int kSmoothingSteps = 24;  // hill-climbing steps per smoothing or insertion
 
 // What a good tet is: the stage's targets. Quality q >= 1 meets all of them; below 1 it is the
-// factor by which the tet misses the worst one (dihedral angles and radius-edge ratio).
+// factor by which the tet misses the worst one (dihedral angles, radius-edge ratio and, when
+// max_volume > 0, volume).
 struct Goal {
-  double min_dihedral = 15.0, max_dihedral = 150.0, radius_edge = 2.0;
+  double min_dihedral = 15.0, max_dihedral = 150.0, radius_edge = 2.0, max_volume = 0.0;
   double operator()(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) const {
     const TetShape s = tet_shape({a, b, c, d});
     if (!(s.volume > 0.0)) return -1.0;
     double q = s.min_dihedral / min_dihedral;
     q = std::min(q, (180.0 - s.max_dihedral) / (180.0 - max_dihedral));
+    if (max_volume > 0.0) q = std::min(q, max_volume / s.volume);
     return std::min(q, radius_edge / s.radius_edge);
   }
 };
@@ -69,6 +71,7 @@ class Improver {
     goal_.min_dihedral = params.min_dihedral > 0.0 ? params.min_dihedral : 1e-3;
     goal_.max_dihedral = params.max_dihedral > 0.0 ? params.max_dihedral : 179.999;
     goal_.radius_edge = params.radius_edge;
+    goal_.max_volume = params.max_volume;
     for (std::size_t t = 0; t < domain.outer_first; ++t) {
       const auto& tri = domain.triangles[t];
       constrained_.insert(face_key(tri[0], tri[1], tri[2]));

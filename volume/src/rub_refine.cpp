@@ -26,8 +26,9 @@ struct Assessment {
   Vec3 centre;
 };
 
-// Radius-edge ratio and size against the targets; the circumcentre comes along.
-Assessment assess(const DT& dt, const Cell_handle& c, double radius_edge, double grading,
+// Radius-edge ratio, size and volume (max_volume > 0) against the targets; the circumcentre
+// comes along.
+Assessment assess(const DT& dt, const Cell_handle& c, double radius_edge, double grading, double max_volume,
                   const std::vector<double>& vertex_size) {
   Assessment a;
   if (dt.is_infinite(c)) return a;
@@ -50,6 +51,9 @@ Assessment assess(const DT& dt, const Cell_handle& c, double radius_edge, double
   double h = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 4; ++i) h = std::min(h, vertex_size[c->vertex(i)->info()] + grading * radius);
   a.badness = std::max(a.badness, radius / (kRadiusPerEdge * h));
+  // The size rule alone lets a cell of circumradius 0.8 h reach twice the volume of the regular
+  // tet of edge h, so the volume bound is a criterion of its own.
+  if (max_volume > 0.0) a.badness = std::max(a.badness, std::abs(det) / 6.0 / max_volume);
   if (a.badness <= 1.0) a.badness = 0.0;
   return a;
 }
@@ -97,7 +101,7 @@ RefineStats refine(const Domain& domain, const VolumeParameters& params, Seeded&
   BadCells queue;
   auto consider = [&](const Cell_handle& c) {
     c->info() = ++stamp;
-    const Assessment a = assess(dt, c, params.radius_edge, domain.grading, vertex_size);
+    const Assessment a = assess(dt, c, params.radius_edge, domain.grading, params.max_volume, vertex_size);
     if (a.badness > 0.0) queue.push(a.badness, {c, c->info(), a.centre});
   };
   for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) consider(c);
