@@ -12,10 +12,11 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(SKINMESH_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SKINMESH_WERROR "Treat warnings in SkinMesh's own code as errors" OFF)
+option(SKINMESH_FUZZ "Build only the molecule readers and their libFuzzer targets (tests/fuzz; clang)" OFF)
 
 # Warnings apply to our targets only; third-party headers are included as SYSTEM.
 add_library(skinmesh_warnings INTERFACE)
-target_compile_options(skinmesh_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local)
+target_compile_options(skinmesh_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local>)
 if(SKINMESH_WERROR)
   target_compile_options(skinmesh_warnings INTERFACE -Werror)
 endif()
@@ -30,6 +31,20 @@ find_package(tsl-robin-map REQUIRED)
 
 set(SKINMESH_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder with the shared molecules (data/molecules) used by tests and benchmarks")
+
+if(SKINMESH_FUZZ)
+  # The readers alone, instrumented for libFuzzer and checked by ASan and UBSan; the meshers
+  # are not needed to fuzz them. UBSan reports stay recoverable so that tests/fuzz/ubsan.supp
+  # can silence third-party headers; the targets halt on every other report.
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SKINMESH_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(io)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 add_subdirectory(io)
 add_subdirectory(surface)
