@@ -1,5 +1,5 @@
 # libFuzzer targets of the molecule readers, one per format and one for gzipped input
-# (configure with -DSKINMESH_FUZZ=ON and clang; tests/fuzz/run-fuzzers.sh builds and runs them).
+# (configure with -DSKINMESH_FUZZ=ON and clang; scripts/fuzz.sh builds and runs them).
 # The top level compiles io with the fuzzer's coverage and the sanitizers for this build.
 foreach(target_and_name
         "pqr;input.pqr" "pdb;input.pdb" "mmcif;input.cif" "xyzr;input.xyzr" "gz;input.pqr.gz")

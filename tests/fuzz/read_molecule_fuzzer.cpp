@@ -118,7 +118,7 @@ void check_error(const io::InputError& error, const std::string& path, const std
 }  // namespace
 
 // Any UBSan report is a finding, also when the target is run by hand without UBSAN_OPTIONS
-// (run-fuzzers.sh adds the suppressions of third-party headers, tests/fuzz/ubsan.supp).
+// (scripts/fuzz.sh adds the suppressions of third-party headers, tests/fuzz/ubsan.supp).
 extern "C" const char* __ubsan_default_options() { return "halt_on_error=1:print_stacktrace=1"; }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -5,7 +5,7 @@
 # the first finding; libFuzzer leaves the input as build-fuzz/findings/<target>/crash-*.
 #   SKINMESH_FUZZ_SECONDS  fuzzing time per target (default 60)
 set -euo pipefail
-root="$(cd "$(dirname "$0")/../.." && pwd)"
+root="$(cd "$(dirname "$0")/.." && pwd)"
 build="$root/build-fuzz"
 shared="${SKINMESH_SHARED_DIR:-$root/../shared}/data/molecules"
 seconds="${SKINMESH_FUZZ_SECONDS:-60}"
