@@ -115,16 +115,9 @@ void check_error(const io::InputError& error, const std::string& path, const std
          std::to_string(line_count(data, size)) + " lines: " + what);
 }
 
-}  // namespace
-
-// Any UBSan report is a finding, also when the target is run by hand without UBSAN_OPTIONS
-// (scripts/fuzz.sh adds the suppressions of third-party headers, tests/fuzz/ubsan.supp).
-extern "C" const char* __ubsan_default_options() { return "halt_on_error=1:print_stacktrace=1"; }
-
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const std::string path = (scratch_dir() / SKINMESH_FUZZ_FILE_NAME).string();
-  write_input(path, data, size);
-  const io::ReadOptions options;
+// Reads the input file with options and checks the outcome against the contract.
+void read_and_check(const std::string& path, const io::ReadOptions& options, const std::uint8_t* data,
+                    std::size_t size) {
   try {
     check_molecule(io::read_molecule(path, options), path, options);
   } catch (const io::InputError& error) {
@@ -136,5 +129,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (...) {
     fail("an exception that is not a std::exception");
   }
+}
+
+}  // namespace
+
+// Any UBSan report is a finding, also when the target is run by hand without UBSAN_OPTIONS
+// (scripts/fuzz.sh adds the suppressions of third-party headers, tests/fuzz/ubsan.supp).
+extern "C" const char* __ubsan_default_options() { return "halt_on_error=1:print_stacktrace=1"; }
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static const std::string path = (scratch_dir() / SKINMESH_FUZZ_FILE_NAME).string();
+  write_input(path, data, size);
+  read_and_check(path, io::ReadOptions{}, data, size);
+  // The paths the defaults skip: waters kept, the second model, a coarse duplicate merge.
+  io::ReadOptions other;
+  other.keep_water = true;
+  other.model = 2;
+  other.duplicate_tolerance = 1.5;
+  read_and_check(path, other, data, size);
   return 0;
 }
