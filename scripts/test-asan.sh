@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Builds the fast test suites with AddressSanitizer and UndefinedBehaviorSanitizer (GCC, -O1)
+# into build-asan/ and runs them through CTest. Any report fails the run: UBSan does not
+# recover, ASan (with its leak checker) stops at the first error. The mesher and volume suites
+# and the Poisson-Boltzmann tests are left to the Release run of scripts/test.sh, which they
+# would take too long for here.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+build="$root/build-asan"
+jobs="$(nproc 2>/dev/null || echo 2)"
+
+# The suites of the readers and writers, the skin model, topology, surface quality and the
+# Delaunay kernel: minutes under the sanitizers, not the hour of the whole suite.
+SUITES=(test_io test_surface_io test_skin_model test_topology test_surface_quality test_rub_delaunay)
+# Tests CTest knows in this build that are not GoogleTest cases of the suites above, and the
+# reading-speed bound, which measures the Release build and not a sanitized one.
+EXCLUDE='^(pb_solver\..*|skinmesh_surface_exit_codes|Io\.MillionAtomXyzrGzIsFast)$'
+
+flags="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" "${launcher[@]}" "$@" >/dev/null
+cmake --build "$build" -j "$jobs" --target "${SUITES[@]}"
+
+export ASAN_OPTIONS="detect_stack_use_after_return=1:strict_init_order=1:check_initialization_order=1"
+export UBSAN_OPTIONS="print_stacktrace=1"
+cd "$build"
+ctest --output-on-failure -j "$jobs" -E "$EXCLUDE"
