@@ -18,6 +18,8 @@ PACKAGES=(
   libbenchmark-dev
   libtbb-dev
   robin-map-dev
+  clang libclang-rt-dev  # libFuzzer and the sanitizer runtimes of the reader fuzz targets
+  ninja-build            # builds the sanitizer suites in parallel (make serialises the targets)
 )
 
 missing=()
