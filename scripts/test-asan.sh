@@ -1,20 +1,24 @@
 #!/usr/bin/env bash
 # Builds the fast test suites with AddressSanitizer and UndefinedBehaviorSanitizer (GCC, -O1)
 # into build-asan/ and runs them through CTest. Any report fails the run: UBSan does not
-# recover, ASan (with its leak checker) stops at the first error. The mesher and volume suites
-# and the Poisson-Boltzmann tests are left to the Release run of scripts/test.sh, which they
-# would take too long for here.
+# recover, ASan (with its leak checker) stops at the first error. The mesher, volume, writer and
+# Poisson-Boltzmann suites are left to the Release run of scripts/test.sh: under the sanitizers
+# they would take too long here.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="$root/build-asan"
 jobs="$(nproc 2>/dev/null || echo 2)"
 
-# The suites of the readers and writers, the skin model, topology, surface quality and the
-# Delaunay kernel: minutes under the sanitizers, not the hour of the whole suite.
-SUITES=(test_io test_surface_io test_skin_model test_topology test_surface_quality test_rub_delaunay)
-# Tests CTest knows in this build that are not GoogleTest cases of the suites above, and the
-# reading-speed bound, which measures the Release build and not a sanitized one.
-EXCLUDE='^(pb_solver\..*|skinmesh_surface_exit_codes|Io\.MillionAtomXyzrGzIsFast)$'
+# The readers' suite and the skin-model and topology suites: minutes under the sanitizers,
+# not the hour of the whole suite.
+SUITES=(test_io test_skin_model test_topology)
+# Tests CTest knows in this build that are not GoogleTest cases of the suites above; the
+# reading-speed bound, which measures the Release build and not a sanitized one; and the
+# skin-model and topology sweeps that take from half a minute to several minutes each under
+# the sanitizers (their code is exercised by the other cases of the same suites).
+EXCLUDE='^(pb_solver\..*|skinmesh_surface_exit_codes|Io\.MillionAtomXyzrGzIsFast'
+EXCLUDE+='|SkinModel(Continuity\.LocalLengthScaleIsContinuousOnTheSkin|Lipschitz|Projection|Curvature|Reference)\..*'
+EXCLUDE+='|TopologyVsCgal\..*)$'
 
 flags="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 launcher=()
