@@ -15,8 +15,9 @@ SUITES=(test_io test_skin_model test_topology)
 # Tests CTest knows in this build that are not GoogleTest cases of the suites above; the
 # reading-speed bound, which measures the Release build and not a sanitized one; and the
 # skin-model and topology sweeps that take from half a minute to several minutes each under
-# the sanitizers (their code is exercised by the other cases of the same suites).
-EXCLUDE='^(pb_solver\..*|skinmesh_surface_exit_codes|Io\.MillionAtomXyzrGzIsFast'
+# the sanitizers (their code is exercised by the other cases of the same suites). The suites
+# not built here stand in CTest as NAME_NOT_BUILT placeholders (gtest_discover_tests).
+EXCLUDE='^(pb_solver\..*|skinmesh_surface_exit_codes|Io\.MillionAtomXyzrGzIsFast|.*_NOT_BUILT'
 EXCLUDE+='|SkinModel(Continuity\.LocalLengthScaleIsContinuousOnTheSkin|Lipschitz|Projection|Curvature|Reference)\..*'
 EXCLUDE+='|TopologyVsCgal\..*)$'
 
