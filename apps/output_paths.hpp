@@ -17,6 +17,18 @@
 
 namespace skinmesh::apps {
 
+// Exit code of `surface` and `volume` when their result fails its own checks; with
+// --keep-failed it is written all the same, under failed_output_path's name.
+constexpr int kExitFailedChecks = 4;
+
+// Where --keep-failed writes a result that fails its checks: "mesh.off" -> "mesh.failed.off".
+inline std::string failed_output_path(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  const std::size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return path + ".failed";
+  return path.substr(0, dot) + ".failed" + path.substr(dot);
+}
+
 // An output or input file with the option that named it ("--report", "MOLECULE").
 struct NamedPath {
   std::string option;

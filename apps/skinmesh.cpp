@@ -350,17 +350,6 @@ struct SurfaceOptions {
   bool keep_failed = false;  // --keep-failed: write a mesh that fails its checks, as NAME.failed.EXT
 };
 
-// Exit code of `surface` when the mesh fails its own checks (not closed, not manifold, topology
-// other than the skin's, self-intersecting); with --keep-failed the mesh is kept all the same.
-constexpr int kExitMeshFailedChecks = 4;
-
-// Where --keep-failed writes a failed mesh: "mesh.off" -> "mesh.failed.off".
-std::string failed_mesh_path(const std::string& path) {
-  const std::size_t slash = path.find_last_of('/');
-  const std::size_t dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return path + ".failed";
-  return path.substr(0, dot) + ".failed" + path.substr(dot);
-}
 
 // Wall time of each phase, in seconds.
 struct SurfaceTimings {
@@ -507,7 +496,7 @@ SurfaceReport make_surface_report(const SurfaceOptions& options, Progress& progr
   // under a name that says so.
   report.checks_passed = mesh_is_sound(report);
   if (report.checks_passed || options.keep_failed) {
-    report.mesh_file = report.checks_passed ? options.mesh_path : failed_mesh_path(options.mesh_path);
+    report.mesh_file = report.checks_passed ? options.mesh_path : skinmesh::apps::failed_output_path(options.mesh_path);
     progress.begin("writing " + report.mesh_file);
     skinmesh::io::write_surface_mesh(report.mesh_file, triangle_mesh_data(mesh));
     report.seconds.write = progress.end();
@@ -755,10 +744,10 @@ int run_surface(const SurfaceOptions& options) {
   }
   if (!report.checks_passed) {
     std::cerr << kProgram << ": error: " << options.input.path << ": the mesh fails its checks (see the report); "
-              << (report.mesh_file.empty() ? "not written (--keep-failed keeps it as " + failed_mesh_path(options.mesh_path) + ")"
+              << (report.mesh_file.empty() ? "not written (--keep-failed keeps it as " + skinmesh::apps::failed_output_path(options.mesh_path) + ")"
                                            : "kept as " + report.mesh_file)
               << '\n';
-    return kExitMeshFailedChecks;
+    return skinmesh::apps::kExitFailedChecks;
   }
   return 0;
 }

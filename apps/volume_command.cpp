@@ -69,6 +69,7 @@ struct CommonOptions {
 struct VolumeOptions {
   CommonOptions common;
   std::vector<std::string> outputs;
+  bool keep_failed = false;  // --keep-failed: write a mesh that fails its checks, as NAME.failed.EXT
 };
 
 struct CompareOptions {
@@ -153,6 +154,23 @@ void write_report(const std::string& path, const Json& json) {
 
 // --- volume ---
 
+// The checks a volume mesh must pass to be written under the asked names: the surface kept
+// (unless Steiner points on it were allowed), no tet of volume <= 0, every curved tet valid.
+// One line per failed check; empty when all pass. Missed quality targets are reported, not failed.
+std::vector<std::string> failed_checks(const volume::VolumeResult& r, const volume::VolumeParameters& params) {
+  std::vector<std::string> failed;
+  if (!r.conformity.surface_exact && !params.allow_surface_steiner) {
+    failed.push_back("the molecular surface is not kept exactly (see the report's conformity)");
+  }
+  if (r.quality.nonpositive_volumes > 0) {
+    failed.push_back(std::to_string(r.quality.nonpositive_volumes) + " tets have a volume <= 0");
+  }
+  if (r.curving.invalid_tets > 0) {
+    failed.push_back(std::to_string(r.curving.invalid_tets) + " curved tets have a Jacobian <= 0");
+  }
+  return failed;
+}
+
 int run_volume(const VolumeOptions& options) {
   const CommonOptions& o = options.common;
   for (const std::string& path : options.outputs) check_output_folder(path);
@@ -171,16 +189,24 @@ int run_volume(const VolumeOptions& options) {
   }();
   progress.end();
 
-  progress.begin("writing");
-  const io::TetMeshData data = volume::to_tet_mesh_data(result);
+  // A mesh that fails its checks is not written under the asked names: kept only on request,
+  // under names that say so.
+  const std::vector<std::string> failed = failed_checks(result, o.volume);
   std::vector<std::string> written;
-  for (const std::string& path : options.outputs) {
-    for (const std::string& file : io::write_volume_mesh(path, data)) written.push_back(file);
+  progress.begin("writing");
+  if (failed.empty() || options.keep_failed) {
+    const io::TetMeshData data = volume::to_tet_mesh_data(result);
+    for (const std::string& path : options.outputs) {
+      const std::string target = failed.empty() ? path : failed_output_path(path);
+      for (const std::string& file : io::write_volume_mesh(target, data)) written.push_back(file);
+    }
   }
   const double seconds_write = progress.end();
 
   Json json = report_header("volume", o, stage);
   json["outputs"] = written;
+  json["checks_passed"] = failed.empty();
+  json["failed_checks"] = failed;
   json["surface"] = surface_json(stage);
   json["volume"] = volume::result_json(result);
   json["seconds_write"] = seconds_write;
@@ -198,8 +224,13 @@ int run_volume(const VolumeOptions& options) {
     std::cout << std::left << std::setw(14) << "peak memory" << std::fixed << std::setprecision(1)
               << peak_memory_mb() << " MB\n";
   }
-  if (!result.conformity.surface_exact && !o.volume.allow_surface_steiner) {
-    std::cerr << kProgram << ": warning: the molecular surface is not kept exactly (see the report)\n";
+  if (!failed.empty()) {
+    for (const std::string& f : failed) std::cerr << kProgram << ": error: " << o.input.path << ": " << f << '\n';
+    std::cerr << kProgram << ": error: the volume mesh fails its checks; "
+              << (options.keep_failed ? "written as NAME.failed.EXT" : "not written (--keep-failed keeps it as "
+                                                                       "NAME.failed.EXT)")
+              << '\n';
+    return kExitFailedChecks;
   }
   return 0;
 }
@@ -471,6 +502,9 @@ void add_volume_command(CLI::App& app, std::function<int()>& selected) {
                    "NAME.boundary.vtu; .msh: tet10/triangle6; .mesh: TetrahedraP2/TrianglesP2)")
       ->check(CLI::IsMember({1, 2}))
       ->capture_default_str();
+  command->add_flag("--keep-failed", options->keep_failed,
+                    "Write a mesh that fails its own checks (surface not kept, a tet of volume <= 0, an invalid "
+                    "curved tet) as NAME.failed.EXT; the exit code is 4 either way");
   add_common_options(*command, options->common);
   command->callback([options, &selected] {
     check_common(options->common);
