@@ -50,6 +50,7 @@ add_subdirectory(io)
 add_subdirectory(surface)
 add_subdirectory(volume)
 add_subdirectory(apps)
+add_subdirectory(examples/apbs)
 
 if(SKINMESH_BUILD_TESTS)
   enable_testing()

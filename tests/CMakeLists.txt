@@ -68,6 +68,13 @@ foreach(suite KirkwoodSeries BornIon KirkwoodSphere Refusals BornIonCurved Kirkw
   set_tests_properties(pb_solver.${suite} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 RESOURCE_LOCK dolfinx)
 endforeach()
 
+# The skin's dielectric maps for APBS (examples/apbs/) give APBS's own energy where both surfaces
+# are one sphere; skipped (77) without apbs, which scripts/install-solver-deps.sh installs.
+add_test(NAME apbs_skin_maps
+         COMMAND ${SKINMESH_SOLVER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_apbs_maps.py
+                 $<TARGET_FILE:skin_dielectric_maps>)
+set_tests_properties(apbs_skin_maps PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
 # Exit codes of `skinmesh surface`: 0 for a sound mesh, 2 for coordinates beyond the precision
 # bound, 4 for a mesh that fails its checks (not written; kept as NAME.failed.EXT on request).
 add_test(NAME skinmesh_surface_exit_codes
