@@ -212,6 +212,39 @@ TEST(RubVolume, MaxVolumeHoldsForEveryTet) {
   EXPECT_LE(r.quality.max_dihedral.max, 150.0);
 }
 
+TEST(RubVolume, SmallMarginsMeshWithTheScaffoldInsideTheOuterBoundary) {
+  // The solvent lattice of the scaffold reaches past an outer sphere this close; its points
+  // outside must go, or tets would lie outside the domain.
+  const RubResult& rub = rub_of("gly.pqr", 1.4);
+  for (double margin : {0.01, 2.0}) {
+    sv::VolumeParameters p = rub_params();
+    p.margin = margin;
+    const sv::VolumeResult r = sv::mesh_volume(rub, p);
+    EXPECT_TRUE(r.conformity.surface_exact) << "margin " << margin;
+    for (const auto& problem : r.conformity.problems) ADD_FAILURE() << "margin " << margin << ": " << problem;
+    const auto& q = r.quality;
+    EXPECT_NEAR(q.region_volume[1] + q.region_volume[2] + q.region_volume[3], r.domain.volume, 1e-6 * r.domain.volume);
+    EXPECT_NEAR(q.region_volume[sv::kRegionMolecule], enclosed(rub.mesh, true, false), 1e-6 * r.domain.volume);
+  }
+}
+
+TEST(RubVolume, OuterBoxOnTheSurfaceIsAnErrorThatNamesTheMargin) {
+  // Box points 0.01 A from the surface fall inside surface triangles' empty spheres, which the
+  // retained triangulation cannot keep: the error says what to change.
+  const RubResult& rub = rub_of("gly.pqr", 1.4);
+  sv::VolumeParameters p = rub_params();
+  p.outer_shape = sv::OuterShape::box;
+  p.margin = 0.01;
+  try {
+    sv::mesh_volume(rub, p);
+    ADD_FAILURE() << "no error for an outer box 0.01 A from the surface";
+  } catch (const sv::VolumeError& e) {
+    EXPECT_NE(std::string(e.what()).find("--margin"), std::string::npos) << e.what();
+  }
+  p.margin = 1.0;
+  EXPECT_TRUE(sv::mesh_volume(rub, p).conformity.surface_exact);
+}
+
 TEST(RubVolume, Deterministic) {
   const RubResult& rub = rub_of("gly.pqr", 1.4);
   const sv::VolumeResult a = sv::mesh_volume(rub, rub_params());

@@ -5,6 +5,7 @@
 #include <CGAL/spatial_sort.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <string>
 
 #include "rub_triangulation.hpp"
@@ -115,6 +116,23 @@ void relink_canonically(DT& dt, const Seeded& seeded) {
   if (!dt.tds().is_valid()) throw VolumeError("rub: the triangulation with the outer boundary is not valid");
 }
 
+// kept_facets, with the cause said where it is the usual one: outer boundary points closer to
+// the surface than its triangles' empty spheres reach, which an outer box at a small margin has.
+std::vector<DT::Facet> kept_facets_near_outer(const DT& dt, const Domain& domain,
+                                              const std::vector<Vertex_handle>& domain_vertex) {
+  try {
+    return kept_facets(dt, domain, domain_vertex, "rub", "the retained triangulation");
+  } catch (const VolumeError& e) {
+    if (!(domain.info.min_clearance < 2.0 * domain.info.surface_edge_mean)) throw;
+    char hint[200];
+    std::snprintf(hint, sizeof hint,
+                  "; the outer boundary passes %.3g A from the surface, inside the surface triangles' "
+                  "empty spheres: use a larger --margin (%.3g A or more) or another --backend",
+                  domain.info.min_clearance, 2.0 * domain.info.surface_edge_mean);
+    throw VolumeError(e.what() + std::string(hint), e.offending_triangles());
+  }
+}
+
 }  // namespace
 
 void seed_from_retained(const Domain& domain, const surface::RubResult& rub, Seeded& seeded) {
@@ -134,13 +152,21 @@ void seed_from_retained(const Domain& domain, const surface::RubResult& rub, See
   }
 
   // Output ids: the domain's points first (surface vertices it keeps, outer points), then the
-  // scaffold; far points and dropped surface vertices leave.
+  // scaffold inside the outer boundary; far points, the rest of the scaffold and dropped surface
+  // vertices leave.
   const std::size_t n_domain = domain.points.size();
   std::vector<int> output_id(n_retained, kDropped);
   for (std::size_t d = 0; d < domain.surface_points; ++d) output_id[domain.surface_vertex[d]] = static_cast<int>(d);
-  for (std::size_t k = 0; k < n_scaffold; ++k) output_id[n_samples + k] = static_cast<int>(n_domain + k);
   seeded.points = domain.points;
-  seeded.points.insert(seeded.points.end(), retained.scaffold_points.begin(), retained.scaffold_points.end());
+  const double inradius = outer_inradius(domain);
+  for (std::size_t k = 0; k < n_scaffold; ++k) {
+    // The solvent lattice reaches past a small margin's outer boundary: such points would leave
+    // tets outside the domain, so they leave with the far points.
+    const Vec3& p = retained.scaffold_points[k];
+    if (!strictly_inside_outer(domain, inradius, p)) continue;
+    output_id[n_samples + k] = static_cast<int>(seeded.points.size());
+    seeded.points.push_back(p);
+  }
   seeded.fixed_points = n_domain;
 
   DT& dt = seeded.dt;
@@ -190,12 +216,12 @@ void seed_from_retained(const Domain& domain, const surface::RubResult& rub, See
 
   // Every kept triangle must be a facet; its protecting ball is the smallest empty sphere through it.
   const auto circumcentre = dt.geom_traits().construct_circumcenter_3_object();
-  const auto facets = kept_facets(dt, domain, seeded.domain_vertex, "rub", "the retained triangulation");
+  const auto facets = kept_facets_near_outer(dt, domain, seeded.domain_vertex);
   seeded.protecting = protecting_balls_of(domain, facets, [&circumcentre](const Cell_handle& cell) {
     return to_vec(circumcentre(cell->vertex(0)->point(), cell->vertex(1)->point(), cell->vertex(2)->point(),
                                cell->vertex(3)->point()));
   });
-  seeded.outer_inradius = outer_inradius(domain);
+  seeded.outer_inradius = inradius;
 }
 
 }  // namespace skinmesh::volume::detail::rub
