@@ -17,10 +17,20 @@ namespace skinmesh::apps {
 
 // The output folders must exist before the meshing starts: finding out at the end would throw
 // the whole run away.
+// Outputs are written through symbolic links, so a link's target folder is the one that counts.
 inline void check_output_folder(const std::string& path) {
   const std::filesystem::path folder = std::filesystem::path(path).parent_path();
   if (!folder.empty() && !std::filesystem::is_directory(folder)) {
     throw skinmesh::io::OutputError(path, "folder " + folder.string() + " does not exist");
+  }
+  std::error_code error;
+  if (!std::filesystem::is_symlink(path, error)) return;
+  const std::filesystem::path target = std::filesystem::read_symlink(path, error);
+  if (error) return;
+  const std::filesystem::path resolved = target.is_absolute() ? target : folder / target;
+  if (resolved.has_parent_path() && !std::filesystem::is_directory(resolved.parent_path(), error)) {
+    throw skinmesh::io::OutputError(path, "it is a link to " + target.string() + ", whose folder " +
+                                              resolved.parent_path().string() + " does not exist");
   }
 }
 

@@ -263,7 +263,13 @@ TEST(FarCoordinates, BeyondTheBoundTheModelRefusesAtOnce) {
         SkinModel skin(*centres, {1.0, 1.0});
         ADD_FAILURE() << "no error for atoms at " << d << " A";
       } catch (const std::invalid_argument& e) {
-        EXPECT_NE(std::string(e.what()).find("precision bound"), std::string::npos) << e.what();
+        const std::string what = e.what();
+        EXPECT_NE(what.find("precision bound"), std::string::npos) << what;
+        // Only a molecule that fits the bound when centred is told to move: the bound is 2.4e6 A
+        // here, so the pair 2.5e6 A apart would fit about the origin.
+        const bool movable = centres == &offset || d < 4e6;
+        EXPECT_EQ(what.find("nearer the origin") != std::string::npos, movable) << what;
+        EXPECT_EQ(what.find("too far apart") != std::string::npos, !movable) << what;
       }
     }
   }

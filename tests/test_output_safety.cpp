@@ -330,6 +330,11 @@ TEST(CliOutputs, DevicesAndSymlinks) {
   EXPECT_EQ(run_cli("surface " + mol + " -q -o " + (dir / "link.off").string(), &err), 0) << err;
   EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir / "link.off")));
   EXPECT_EQ(read_all(dir / "real" / "mesh.off").substr(0, 3), "OFF");
+  // A link into a folder that does not exist is refused before any work, naming that folder.
+  fs::create_symlink("gone/mesh.off", dir / "dangling.off");
+  EXPECT_EQ(run_cli("surface " + mol + " -q -o " + (dir / "dangling.off").string(), &err), 3) << err;
+  EXPECT_NE(err.find("whose folder"), std::string::npos) << err;
+  EXPECT_NE(err.find("gone"), std::string::npos) << err;
 }
 
 TEST(CliOutputs, ReportToDevStdoutReachesAPipe) {

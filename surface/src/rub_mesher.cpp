@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -19,10 +20,16 @@ void validate(const RubParameters& p) {
   if (!(p.epsilon > 0.0 && p.epsilon < kMaxEpsilon))
     throw std::invalid_argument("epsilon must satisfy 0 < epsilon < " + bound_text(kMaxEpsilon) +
                                 " (homeomorphism theorem), got " + std::to_string(p.epsilon));
-  if (!(p.gamma > 0.0 && p.gamma <= p.epsilon / (1.0 + p.epsilon) + 1e-12))
-    throw std::invalid_argument("gamma must satisfy 0 < gamma <= epsilon/(1+epsilon) = " +
-                                std::to_string(p.epsilon / (1.0 + p.epsilon)) + " (sampling theorem), got " +
-                                std::to_string(p.gamma));
+  if (!(p.gamma > 0.0 && p.gamma <= p.epsilon / (1.0 + p.epsilon) + 1e-12)) {
+    const RubParameters defaults;
+    char text[300];
+    std::snprintf(text, sizeof text,
+                  "gamma must satisfy 0 < gamma <= epsilon/(1+epsilon) = %g for epsilon %g (sampling theorem), got "
+                  "%g: lower gamma with epsilon (the defaults, %g and %g, keep gamma = %.3g epsilon)",
+                  p.epsilon / (1.0 + p.epsilon), p.epsilon, p.gamma, defaults.epsilon, defaults.gamma,
+                  defaults.gamma / defaults.epsilon);
+    throw std::invalid_argument(text);
+  }
   if (!(p.scaffold_clearance >= kMinScaffoldClearance && p.scaffold_clearance <= kMaxScaffoldClearance))
     throw std::invalid_argument("scaffold clearance must satisfy " + bound_text(kMinScaffoldClearance) +
                                 " <= clearance <= " + bound_text(kMaxScaffoldClearance) + ", got " +

@@ -96,6 +96,7 @@ void compute_focus(const std::vector<Vec3>& c, const std::vector<double>& w, con
 void check_extent(const std::vector<Vec3>& centers, const std::vector<double>& weights, double shrink) {
   double extent = 0.0, r_min = HUGE_VAL;
   std::size_t far = 0;
+  Vec3 lo = Vec3::Constant(HUGE_VAL), hi = Vec3::Constant(-HUGE_VAL);
   for (std::size_t i = 0; i < centers.size(); ++i) {
     const double big_r = std::sqrt(weights[i]);
     const double e = centers[i].cwiseAbs().maxCoeff() + big_r;
@@ -103,14 +104,23 @@ void check_extent(const std::vector<Vec3>& centers, const std::vector<double>& w
       extent = e;
       far = i;
     }
+    lo = lo.cwiseMin(centers[i] - Vec3::Constant(big_r));
+    hi = hi.cwiseMax(centers[i] + Vec3::Constant(big_r));
     r_min = std::min(r_min, std::sqrt(shrink) * big_r);
   }
   if (!std::isfinite(extent) || !(extent <= kMaxExtentRatio * r_min)) {
-    char text[400];
+    // Moving the molecule helps only when its own half-width is within the bound.
+    const double half_width = 0.5 * (hi - lo).maxCoeff();
+    const std::string advice =
+        std::isfinite(half_width) && half_width <= kMaxExtentRatio * r_min
+            ? "move the molecule nearer the origin"
+            : "the atoms themselves are too far apart for their smallest radius wherever they are placed";
+    char text[500];
     std::snprintf(text, sizeof text,
-                  "atom %zu's ball reaches %.3g A from the origin, beyond the precision bound of %.0e times "
-                  "the smallest sphere-patch radius (%.3g A, so %.3g A here); move the molecule nearer the origin",
-                  far, extent, kMaxExtentRatio, r_min, kMaxExtentRatio * r_min);
+                  "the ball of atom %zu (counting the atoms with a ball from 1) reaches %.3g A from the origin, "
+                  "beyond the precision bound of %.0e times the smallest sphere-patch radius (%.3g A, so %.3g A "
+                  "here); %s",
+                  far + 1, extent, kMaxExtentRatio, r_min, kMaxExtentRatio * r_min, advice.c_str());
     throw std::invalid_argument(text);
   }
 }
