@@ -165,7 +165,8 @@ def fem_row(args, eps, order, degree):
     usage = js[:-5] + ".usage.json"
     if not os.path.exists(js):
         seconds, peak = run([sys.executable, os.path.join(HERE, "pb_solve.py"), vtu, os.path.abspath(args.pqr), "--degree",
-             str(degree), "--eps-in", str(args.eps_in), "--eps-out", str(args.eps_out), "--json", js],
+             str(degree), "--eps-in", str(args.eps_in), "--eps-out", str(args.eps_out), "--json", js] +
+            (["--quadrature-degree", str(args.quadrature_degree)] if args.quadrature_degree else []),
             js[:-5] + ".log", args.out)
         with open(usage, "w") as f:
             json.dump({"seconds": seconds, "peak_mb": peak}, f)
@@ -200,6 +201,7 @@ def main():
     ap.add_argument("--epsilons", nargs="+", type=float, default=[0.18, 0.12])
     ap.add_argument("--orders", nargs="+", type=int, default=[1, 2])
     ap.add_argument("--degrees", nargs="+", type=int, default=[1, 2])
+    ap.add_argument("--quadrature-degree", type=int, help="pb_solve.py's --quadrature-degree (its default)")
     args = ap.parse_args()
     # The tools run inside the output folder: paths the user gave relative to here stay valid.
     args.out = os.path.abspath(args.out)
