@@ -13,6 +13,9 @@ endfunction()
 
 set(SKINMESH_TEST_LIBS skinmesh_io)
 skinmesh_test(test_io test_io.cpp)
+# The spatial hash grid every library uses, against brute force.
+set(SKINMESH_TEST_LIBS skinmesh_grid)
+skinmesh_test(test_hash_grid test_hash_grid.cpp)
 
 set(SKINMESH_TEST_LIBS skinmesh_surface CGAL::CGAL)
 skinmesh_test(test_skin_model test_skin_model.cpp)
