@@ -17,4 +17,4 @@ add_library(skinmesh_surface
 target_compile_options(skinmesh_surface PRIVATE -ffp-contract=off)
 target_include_directories(skinmesh_surface PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(skinmesh_surface PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL tsl::robin_map skinmesh_warnings)
+target_link_libraries(skinmesh_surface PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL tsl::robin_map skinmesh_grid skinmesh_warnings)

@@ -43,7 +43,7 @@ skinmesh_test(test_rub_mesher test_rub_mesher.cpp)
 # Random degenerate clusters, the inputs that failed before, and the coordinate bound.
 skinmesh_test(test_degenerate_clusters test_degenerate_clusters.cpp)
 # White-box: RubDelaunay reaches CGAL internals, so it is held against CGAL's public insertion.
-set(SKINMESH_TEST_LIBS skinmesh_surface CGAL::CGAL tsl::robin_map)
+set(SKINMESH_TEST_LIBS skinmesh_surface CGAL::CGAL tsl::robin_map skinmesh_grid)
 skinmesh_test(test_rub_delaunay test_rub_delaunay.cpp)
 target_include_directories(test_rub_delaunay PRIVATE ${PROJECT_SOURCE_DIR}/surface/src)
 set(SKINMESH_TEST_LIBS skinmesh_volume skinmesh_surface skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)

@@ -14,7 +14,7 @@ bool Samples::in_union_of_balls(const Vec3& x, double rho_x, double gamma) const
   // For s != 1/2 rho jumps across mixed-cell boundaries (not Lipschitz), so the search falls back
   // to the largest gamma-ball radius seen.
   const double reach = lipschitz_rho ? 1.01 * gamma * rho_x / (1.0 - gamma) : gamma * std::max(rho_x, max_rho);
-  return grid.any_near(x, reach, [&](int id) {
+  return grid.visit(x, reach, [&](int id) {
     const double rr = gamma * std::max(rho[id], rho_x);
     return (pos[id] - x).squaredNorm() < rr * rr;
   });
@@ -32,7 +32,7 @@ int add_sample(State& st, const Vec3& x, CellId cell) {
   s.max_rho = std::max(s.max_rho, rho);
   s.shell.push_back(st.current_shell);
   s.vertex.emplace_back();
-  s.grid.add(id, x);
+  s.grid.insert(id, x);
   return id;
 }
 

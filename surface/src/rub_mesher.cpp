@@ -153,7 +153,7 @@ void sample_skin(State& st, const SkinTopology& topology, bool with_scaffold, st
   // Grid cells as wide as the largest gamma-ball search on sphere patches: at most 8 cells a query.
   double r_max = 0;
   for (std::size_t i = 0; i < skin.num_balls(); ++i) r_max = std::max(r_max, patch_radius(skin, i));
-  st.samples.grid.h = 1.01 * params.gamma * r_max / (1.0 - params.gamma);
+  st.samples.grid.reset(1.01 * params.gamma * r_max / (1.0 - params.gamma));
   st.samples.lipschitz_rho = s == 0.5;
   insert_far_points(st);
   if (with_scaffold) insert_scaffold(st);

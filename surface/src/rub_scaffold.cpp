@@ -42,14 +42,13 @@ std::vector<Point> scaffold_candidates(const SkinModel& skin, double clearance, 
     r[i] = patch_radius(skin, i);
     r_max = std::max(r_max, r[i]);
   }
-  PointGrid balls;
-  balls.h = std::max(2.0 * r_max, 1e-3);
-  for (std::size_t i = 0; i < n; ++i) balls.add(static_cast<int>(i), c[i]);
+  HashGrid balls(std::max(2.0 * r_max, 1e-3));
+  for (std::size_t i = 0; i < n; ++i) balls.insert(static_cast<int>(i), c[i]);
   std::vector<Point> out;
   out.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     double depth = r[i], r_near = r[i];
-    balls.any_near(c[i], r[i] + r_max, [&](int j) {
+    balls.visit(c[i], r[i] + r_max, [&](int j) {
       const double d = (c[j] - c[i]).norm();
       if (d < r[i] + r[j]) {
         depth = std::max(depth, r[j] - d);
@@ -90,7 +89,7 @@ std::vector<Point> scaffold_candidates(const SkinModel& skin, double clearance, 
           if (!seen.insert(Index{i, j, k}).second) continue;
           const Vec3 q = lo + step * Vec3(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
           double gap = HUGE_VAL;  // distance outside the nearest skin ball
-          balls.any_near(q, far + std::sqrt(2.0) * r_max, [&](int d) {
+          balls.visit(q, far + std::sqrt(2.0) * r_max, [&](int d) {
             gap = std::min(gap, (c[d] - q).norm() - skin.ball_radius(d));
             return gap < near;  // inside the band's inner edge: rejected, stop looking
           });
@@ -113,7 +112,7 @@ void insert_scaffold(State& st) {
   // Spatially sorted (CGAL's Hilbert sort is deterministic) so each insertion starts next to the last.
   CGAL::spatial_sort(centres.begin(), centres.end());
   Scaffold& sc = st.scaffold;
-  sc.grid.h = std::max(guarantee * r_max, 1e-3);
+  sc.grid.reset(std::max(guarantee * r_max, 1e-3));
   DT::Cell_handle hint;
   for (const Point& p : centres) {
     const std::size_t before = st.dt.number_of_vertices();
@@ -123,7 +122,7 @@ void insert_scaffold(State& st) {
     const int k = static_cast<int>(sc.pos.size());
     v->info() = scaffold_info(k);
     sc.pos.push_back(vec(p));
-    sc.grid.add(k, sc.pos.back());
+    sc.grid.insert(k, sc.pos.back());
   }
 }
 
@@ -131,7 +130,7 @@ void check_scaffold_clearance(const State& st, const Vec3& x, double rho) {
   const Scaffold& sc = st.scaffold;
   if (sc.pos.empty()) return;
   const double reach = st.params.scaffold_clearance * rho;
-  if (sc.grid.any_near(x, reach, [&](int k) { return (sc.pos[k] - x).squaredNorm() <= reach * reach; }))
+  if (sc.grid.visit(x, reach, [&](int k) { return (sc.pos[k] - x).squaredNorm() <= reach * reach; }))
     throw ScaffoldConflict{};
 }
 

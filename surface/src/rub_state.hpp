@@ -14,10 +14,12 @@
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 #include <tsl/robin_map.h>
 
+#include "skinmesh/grid/hash_grid.hpp"
 #include "skinmesh/surface/rub_mesher.hpp"
 
 namespace skinmesh::surface::rub {
 
+using grid::HashGrid;
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 // Vertex info: what a vertex of the mesher's triangulation is (the accessors below).
 using Vb = CGAL::Triangulation_vertex_base_with_info_3<int, K>;
@@ -133,8 +135,8 @@ inline EdgeKey edge_key(int a, int b) {
 inline int edge_a(EdgeKey e) { return static_cast<int>(e >> 32); }
 inline int edge_b(EdgeKey e) { return static_cast<int>(e & 0xffffffffu); }
 
-// splitmix64 finaliser: sample ids and grid cells are dense and sequential, which a weak mix
-// turns into long probe runs.
+// splitmix64 finaliser: sample ids are dense and sequential, which a weak mix turns into long
+// probe runs.
 inline std::uint64_t mix64(std::uint64_t x) {
   x ^= x >> 30;
   x *= 0xBF58476D1CE4E5B9ull;
@@ -210,40 +212,6 @@ struct Candidate {
   bool flipped = false;  // normal is -plane_normal of the sorted vertices
 };
 
-// Uniform grid of points: per occupied cell the last point added, chained through next.
-struct PointGrid {
-  double h = 1.0;  // cell width
-  tsl::robin_map<std::uint64_t, int, EdgeKeyHash> head;
-  std::vector<int> next;
-  static std::uint64_t key(std::int64_t i, std::int64_t j, std::int64_t k) {
-    auto q = [](std::int64_t c) { return static_cast<std::uint64_t>(c + (1 << 20)) & 0x1fffff; };
-    return (q(i) << 42) | (q(j) << 21) | q(k);
-  }
-  // Ids must be added in order 0, 1, 2, ...
-  void add(int id, const Vec3& p) {
-    const Vec3 c = p / h;
-    const auto [it, fresh] = head.try_emplace(key(static_cast<std::int64_t>(std::floor(c.x())), static_cast<std::int64_t>(std::floor(c.y())),
-                                                  static_cast<std::int64_t>(std::floor(c.z()))),
-                                              id);
-    next.push_back(fresh ? -1 : it->second);
-    it.value() = id;
-  }
-  // True when hit(id) is true for a point in a cell that meets the box of half-width reach at x.
-  template <typename Hit>
-  bool any_near(const Vec3& x, double reach, Hit&& hit) const {
-    const Vec3 lo = (x - Vec3::Constant(reach)) / h, hi = (x + Vec3::Constant(reach)) / h;
-    for (auto i = static_cast<std::int64_t>(std::floor(lo.x())); i <= static_cast<std::int64_t>(std::floor(hi.x())); ++i)
-      for (auto j = static_cast<std::int64_t>(std::floor(lo.y())); j <= static_cast<std::int64_t>(std::floor(hi.y())); ++j)
-        for (auto k = static_cast<std::int64_t>(std::floor(lo.z())); k <= static_cast<std::int64_t>(std::floor(hi.z())); ++k) {
-          const auto it = head.find(key(i, j, k));
-          if (it == head.end()) continue;
-          for (int id = it->second; id >= 0; id = next[id])
-            if (hit(id)) return true;
-        }
-    return false;
-  }
-};
-
 // Samples on the skin with their gamma-balls; a uniform grid answers "which samples are near".
 struct Samples {
   std::vector<Vec3> pos;
@@ -254,7 +222,7 @@ struct Samples {
   std::vector<DT::Vertex_handle> vertex;
   double max_rho = 0;
   bool lipschitz_rho = true;  // rho is 1-Lipschitz on the skin only for shrink s = 1/2
-  PointGrid grid;
+  HashGrid grid;
   // True when x lies in the open gamma-ball of some sample or a sample lies in x's gamma-ball.
   bool in_union_of_balls(const Vec3& x, double rho_x, double gamma) const;
 };
@@ -262,7 +230,7 @@ struct Samples {
 // Scaffold points (rub_scaffold.cpp): atom centres in the triangulation, not samples.
 struct Scaffold {
   std::vector<Vec3> pos;
-  PointGrid grid;
+  HashGrid grid;
   double max_reach = 0;  // clearance * the largest rho seen: the grid search radius
 };
 
