@@ -49,7 +49,7 @@ target_include_directories(test_rub_delaunay PRIVATE ${PROJECT_SOURCE_DIR}/surfa
 set(SKINMESH_TEST_LIBS skinmesh_volume skinmesh_surface skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 skinmesh_test(test_volume test_volume.cpp)
 # The rub volume backend; white-box for the hand-off (volume/src).
-set(SKINMESH_TEST_LIBS skinmesh_volume skinmesh_surface skinmesh_io CGAL::CGAL tsl::robin_map)
+set(SKINMESH_TEST_LIBS skinmesh_volume skinmesh_surface skinmesh_io CGAL::CGAL tsl::robin_map skinmesh_grid)
 skinmesh_test(test_rub_volume test_rub_volume.cpp)
 target_include_directories(test_rub_volume PRIVATE ${PROJECT_SOURCE_DIR}/volume/src)
 # Output safety: the writers and the command line (run as a program, so skinmesh is built first).

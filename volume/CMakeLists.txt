@@ -40,4 +40,4 @@ target_include_directories(skinmesh_volume PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_include_directories(skinmesh_volume SYSTEM PRIVATE ${SKINMESH_TETGEN_INCLUDE_DIR} ${SKINMESH_GMSH_INCLUDE_DIR})
 target_link_libraries(skinmesh_volume
   PUBLIC skinmesh_surface skinmesh_io
-  PRIVATE nlohmann_json::nlohmann_json CGAL::CGAL ${SKINMESH_TETGEN_LIBRARY} ${SKINMESH_GMSH_LIBRARY} tsl::robin_map skinmesh_warnings)
+  PRIVATE nlohmann_json::nlohmann_json CGAL::CGAL ${SKINMESH_TETGEN_LIBRARY} ${SKINMESH_GMSH_LIBRARY} tsl::robin_map skinmesh_grid skinmesh_warnings)

@@ -31,39 +31,16 @@ void ProtectingBalls::build() {
   sorted.reserve(balls_.size());
   for (const Ball& b : balls_) sorted.push_back(b.radius);
   std::sort(sorted.begin(), sorted.end());
-  cell_ = sorted.empty() ? 1.0 : std::max(2.0 * sorted[sorted.size() / 2], 1e-3);
-  grid_.clear();
-  for (std::size_t i = 0; i < balls_.size(); ++i) {
-    const auto lo = cell_of(balls_[i].centre - Vec3::Constant(balls_[i].radius));
-    const auto hi = cell_of(balls_[i].centre + Vec3::Constant(balls_[i].radius));
-    for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {
-      for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
-        for (std::int64_t z = lo[2]; z <= hi[2]; ++z) grid_[key({x, y, z})].push_back(static_cast<int>(i));
-      }
-    }
-  }
+  grid_.reset(sorted.empty() ? 1.0 : std::max(2.0 * sorted[sorted.size() / 2], 1e-3));
+  for (std::size_t i = 0; i < balls_.size(); ++i) grid_.insert(static_cast<int>(i), balls_[i].centre, balls_[i].radius);
 }
 
 bool ProtectingBalls::contains(const Vec3& p) const {
-  const auto found = grid_.find(key(cell_of(p)));
-  if (found == grid_.end()) return false;
-  for (int i : found->second) {
-    const Ball& b = balls_[i];
+  return grid_.visit(p, 0.0, [&](int i) {
+    const Ball& b = balls_[static_cast<std::size_t>(i)];
     // A point on the sphere would make it cospherical: a rounding margin keeps it out too.
-    if ((p - b.centre).squaredNorm() < b.radius * b.radius * (1.0 + 1e-9)) return true;
-  }
-  return false;
-}
-
-std::array<std::int64_t, 3> ProtectingBalls::cell_of(const Vec3& p) const {
-  return {static_cast<std::int64_t>(std::floor(p.x() / cell_)), static_cast<std::int64_t>(std::floor(p.y() / cell_)),
-          static_cast<std::int64_t>(std::floor(p.z() / cell_))};
-}
-
-std::int64_t ProtectingBalls::key(const std::array<std::int64_t, 3>& c) {
-  // 21 bits per axis: 2 million cells each way, far beyond any molecule's domain.
-  constexpr std::int64_t mask = (1 << 21) - 1;
-  return ((c[0] & mask) << 42) | ((c[1] & mask) << 21) | (c[2] & mask);
+    return (p - b.centre).squaredNorm() < b.radius * b.radius * (1.0 + 1e-9);
+  });
 }
 
 }  // namespace skinmesh::volume::detail

@@ -3,13 +3,11 @@
 // RUB triangle a Delaunay facet, so the surface stays in the mesh exactly (cgal and rub backends).
 #pragma once
 
-#include <array>
-#include <cstdint>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "domain.hpp"
+#include "skinmesh/grid/hash_grid.hpp"
 #include "skinmesh/volume/volume.hpp"
 
 namespace skinmesh::volume::detail {
@@ -27,7 +25,8 @@ struct Ball {
 };
 Ball smallest_empty_ball(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& z1, const Vec3& z2);
 
-// Open balls no new point may enter, looked up through a uniform grid.
+// Open balls no new point may enter, looked up through a uniform grid that holds each ball in
+// every cell its bounding box meets, so a point asks only its own cell.
 class ProtectingBalls {
  public:
   void add(const Ball& ball);
@@ -36,12 +35,8 @@ class ProtectingBalls {
   std::size_t size() const { return balls_.size(); }
 
  private:
-  std::array<std::int64_t, 3> cell_of(const Vec3& p) const;
-  static std::int64_t key(const std::array<std::int64_t, 3>& c);
-
   std::vector<Ball> balls_;
-  double cell_ = 1.0;
-  std::unordered_map<std::int64_t, std::vector<int>> grid_;
+  grid::HashGrid grid_;
 };
 
 // The facet of each kept surface triangle (domain.triangles before outer_first) in tr, as
