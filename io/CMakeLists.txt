@@ -24,4 +24,4 @@ add_library(skinmesh_io
 target_include_directories(skinmesh_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # The VTK XML files are written by our own writer (src/vtk_xml_writer.cpp) with zlib; VTK's
 # readers are only needed by the tests that read them back.
-target_link_libraries(skinmesh_io PRIVATE skinmesh_warnings ZLIB::ZLIB)
+target_link_libraries(skinmesh_io PRIVATE skinmesh_grid skinmesh_warnings ZLIB::ZLIB)

@@ -4,9 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
+#include <limits>
 #include <vector>
 
+#include "skinmesh/grid/hash_grid.hpp"
 #include "text_input.hpp"
 
 namespace skinmesh::io::detail {
@@ -59,63 +60,6 @@ void check_model_exists(const std::string& file, int requested, std::size_t mode
 
 namespace {
 
-using AtomIndex = std::uint32_t;  // half the memory of size_t; 4e9 atoms is far beyond use
-constexpr AtomIndex kNone = static_cast<AtomIndex>(-1);
-
-// Integer cell coordinates of the spatial hash.
-struct Cell {
-  std::int64_t x, y, z;
-  bool operator==(const Cell& other) const { return x == other.x && y == other.y && z == other.z; }
-};
-
-// Cell index along one axis; clamped so that absurd coordinates cannot overflow the cast.
-std::int64_t cell_index(double coordinate, double cell_size) {
-  double q = std::floor(coordinate / cell_size);
-  return static_cast<std::int64_t>(std::clamp(q, -1e15, 1e15));
-}
-
-Cell cell_of(const std::array<double, 3>& p, double cell_size) {
-  return Cell{cell_index(p[0], cell_size), cell_index(p[1], cell_size), cell_index(p[2], cell_size)};
-}
-
-// Open-addressing hash table from a cell to the last kept atom put in it. A slot holds only
-// the atom index; its cell is recomputed from the atom's position. Small and flat (8 MB for
-// 10^6 atoms) because memory traffic, not arithmetic, is what costs at that size.
-class CellTable {
- public:
-  CellTable(const std::vector<std::array<double, 3>>& positions, double cell_size)
-      : positions_(positions), cell_size_(cell_size) {
-    std::size_t size = 16;
-    while (size < 2 * positions.size()) size *= 2;  // at most half full: short probe sequences
-    slots_.assign(size, kNone);
-  }
-  // The atom stored for cell, kNone when there is none.
-  AtomIndex find(const Cell& cell) const { return slots_[slot_of(cell)]; }
-  // Stores atom for its cell; returns the atom it replaces (kNone when the cell was empty).
-  AtomIndex replace(AtomIndex atom) {
-    AtomIndex& slot = slots_[slot_of(cell_of(positions_[atom], cell_size_))];
-    AtomIndex previous = slot;
-    slot = atom;
-    return previous;
-  }
-
- private:
-  std::size_t slot_of(const Cell& cell) const {
-    // Large odd multipliers spread neighbouring cells over the table.
-    std::uint64_t h = static_cast<std::uint64_t>(cell.x) * 0x9E3779B97F4A7C15ULL;
-    h ^= static_cast<std::uint64_t>(cell.y) * 0xC2B2AE3D27D4EB4FULL + (h >> 29);
-    h ^= static_cast<std::uint64_t>(cell.z) * 0x165667B19E3779F9ULL + (h >> 32);
-    h ^= h >> 31;
-    const std::size_t mask = slots_.size() - 1;
-    std::size_t i = static_cast<std::size_t>(h) & mask;
-    while (slots_[i] != kNone && !(cell_of(positions_[slots_[i]], cell_size_) == cell)) i = (i + 1) & mask;
-    return i;
-  }
-  const std::vector<std::array<double, 3>>& positions_;
-  double cell_size_;
-  std::vector<AtomIndex> slots_;
-};
-
 // Keeps the elements whose keep flag is set, in order.
 template <typename T>
 void keep_only(std::vector<T>& values, const std::vector<char>& keep) {
@@ -144,39 +88,32 @@ AtomLabel label_of(const Molecule& m, std::size_t i) {
 std::size_t merge_duplicate_atoms(Molecule& m, double tolerance) {
   const std::size_t n = m.size();
   if (!(tolerance > 0) || n < 2) return 0;
-  if (n >= kNone) throw InputError(m.source, 0, "too many atoms (" + std::to_string(n) + ") to check for duplicates");
+  if (n > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw InputError(m.source, 0, "too many atoms (" + std::to_string(n) + ") to check for duplicates");
   // Cells much larger than the tolerance: a tolerance ball then almost always lies in a
   // single cell, so each atom costs about one hash lookup. Atoms are ~1 A apart, so a cell
-  // of 2 A holds only a few of them.
-  const double cell_size = std::max(2.0, 2 * tolerance);
+  // of 4 A holds a few dozen of them, mostly consecutive in the file and so in the grid's
+  // lists. 2 A cells (eight times as many) made reading 3j6r's million atoms about 40 %
+  // slower, the cell table's memory traffic being what costs at that size.
+  const double cell_size = std::max(4.0, 2 * tolerance);
   const double tolerance2 = tolerance * tolerance;
-  CellTable last_in_cell(m.positions, cell_size);
-  std::vector<AtomIndex> next_in_cell(n, kNone);  // singly linked lists of kept atoms
+  grid::HashGrid kept(cell_size);  // the atoms kept so far
+  kept.reserve(n);
   std::vector<char> keep(n, 1);
   std::size_t merged = 0;
   std::string example;
 
   for (std::size_t i = 0; i < n; ++i) {
     const auto& p = m.positions[i];
-    std::int64_t lo[3], hi[3];
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = cell_index(p[k] - tolerance, cell_size);
-      hi[k] = cell_index(p[k] + tolerance, cell_size);
-    }
-    AtomIndex twin = kNone;
-    for (std::int64_t x = lo[0]; x <= hi[0] && twin == kNone; ++x)
-      for (std::int64_t y = lo[1]; y <= hi[1] && twin == kNone; ++y)
-        for (std::int64_t z = lo[2]; z <= hi[2] && twin == kNone; ++z) {
-          for (AtomIndex j = last_in_cell.find(Cell{x, y, z}); j != kNone; j = next_in_cell[j]) {
-            const auto& q = m.positions[j];
-            double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-            if (dx * dx + dy * dy + dz * dz < tolerance2) {
-              twin = j;
-              break;
-            }
-          }
-        }
-    if (twin != kNone) {
+    int twin = -1;
+    kept.visit(p, tolerance, [&](int j) {
+      const auto& q = m.positions[static_cast<std::size_t>(j)];
+      const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+      if (dx * dx + dy * dy + dz * dz >= tolerance2) return false;
+      twin = j;
+      return true;
+    });
+    if (twin >= 0) {
       // The larger radius keeps the union of the two balls when the centres coincide.
       m.radii[twin] = std::max(m.radii[twin], m.radii[i]);
       keep[i] = 0;
@@ -184,7 +121,7 @@ std::size_t merge_duplicate_atoms(Molecule& m, double tolerance) {
       ++merged;
       continue;
     }
-    next_in_cell[i] = last_in_cell.replace(static_cast<AtomIndex>(i));  // order within a cell does not matter
+    kept.insert(static_cast<int>(i), p);
   }
   if (merged == 0) return 0;
 
