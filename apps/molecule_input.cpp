@@ -55,6 +55,12 @@ io::Molecule read_input_molecule(const MoleculeInput& input) {
   return io::read_molecule(input.path, input.read_options());
 }
 
+nlohmann::ordered_json input_json(const MoleculeInput& input, const std::string& format_read, std::size_t atoms_read) {
+  return nlohmann::ordered_json{{"path", input.path},   {"format", format_read},       {"format_option", input.format},
+                                {"atoms", atoms_read},  {"keep_water", input.keep_water}, {"model", input.model},
+                                {"probe", input.probe}, {"shrink", input.shrink}};
+}
+
 void print_warnings(const io::Molecule& molecule, const std::string& program) {
   for (const std::string& warning : molecule.warnings) {
     std::cerr << program << ": warning: " << warning << '\n';

@@ -1,11 +1,13 @@
 // The molecule input options every skinmesh subcommand shares (file, format, waters, model,
-// probe and shrink), and the step that turns them into a Molecule and skin parameters.
+// probe and shrink), the step that turns them into a Molecule and skin parameters, and their
+// part of the JSON reports.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "skinmesh/io/molecule.hpp"
 #include "skinmesh/io/read_molecule.hpp"
@@ -39,6 +41,12 @@ std::vector<surface::Vec3> atom_centres(const io::Molecule& molecule);
 // fault, so it is rethrown as an InputError against the file.
 surface::SkinModel build_skin_model(const io::Molecule& molecule, const std::vector<surface::Vec3>& centres,
                                     const surface::SkinParameters& params);
+
+// The "input" object of every JSON report (info, surface, volume, compare): the molecule
+// input options as given (`format_option` is --format, "" for the file name's) and what was
+// read (`format` the format actually read, `atoms` the atoms kept after the reader's merges
+// and drops).
+nlohmann::ordered_json input_json(const MoleculeInput& input, const std::string& format_read, std::size_t atoms_read);
 
 // Prints the reader's warnings (merged duplicates, dropped waters, ...) to stderr.
 void print_warnings(const io::Molecule& molecule, const std::string& program);

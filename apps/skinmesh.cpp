@@ -190,14 +190,6 @@ Json box_json(const std::array<Vec3, 2>& box) {
   return Json{{"min", to_json(box[0])}, {"max", to_json(box[1])}};
 }
 
-// The molecule input options and the format actually read (`format_option` is --format).
-Json input_json(const MoleculeInput& input, const std::string& format_read) {
-  return Json{{"path", input.path},          {"format", format_read},
-              {"format_option", input.format}, {"keep_water", input.keep_water},
-              {"model", input.model},         {"probe", input.probe},
-              {"shrink", input.shrink}};
-}
-
 Json shells_json(const skinmesh::surface::SkinTopology& topology) {
   Json shells = Json::array();
   for (const skinmesh::surface::Shell& shell : topology.shells) {
@@ -217,7 +209,7 @@ Json info_json(const InfoReport& r) {
       {"program", kProgram},
       {"version", SKINMESH_VERSION},
       {"command", "info"},
-      {"input", input_json(r.input, r.format)},
+      {"input", skinmesh::apps::input_json(r.input, r.format, r.atoms_read)},
       {"atoms", r.atoms_read},
       {"atom_counts",
        {{"read", r.atoms_read},
@@ -584,7 +576,7 @@ Json surface_json(const SurfaceReport& r) {
       {"program", kProgram},
       {"version", SKINMESH_VERSION},
       {"command", "surface"},
-      {"input", input_json(o.input, r.format)},
+      {"input", skinmesh::apps::input_json(o.input, r.format, r.atoms_read)},
       {"options", surface_options_json(o)},
       {"atoms", r.atoms_read},
       {"atoms_with_ball", r.atoms_with_ball},

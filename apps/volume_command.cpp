@@ -120,13 +120,6 @@ std::vector<std::string> stage_warnings(const SurfaceStage& s) {
   return all;
 }
 
-Json input_json(const CommonOptions& o, const SurfaceStage& s) {
-  return Json{{"path", o.input.path},        {"format", s.molecule.format},
-              {"atoms", s.molecule.size()},  {"keep_water", o.input.keep_water},
-              {"model", o.input.model},      {"probe", o.input.probe},
-              {"shrink", o.input.shrink},    {"mesher", mesher_options_json(o.rub)}};
-}
-
 Json surface_json(const SurfaceStage& s) {
   return Json{{"vertices", s.rub.mesh.vertices.size()},
               {"triangles", s.rub.mesh.triangles.size()},
@@ -139,13 +132,16 @@ Json surface_json(const SurfaceStage& s) {
                 {"surface", s.seconds_surface}}}};
 }
 
-// The fields both reports start with, in this order.
+// The fields both reports start with, in this order: the input as every command reports it,
+// then the volume stage's options with the surface mesher's under "mesher".
 Json report_header(const char* command, const CommonOptions& o, const SurfaceStage& s) {
+  Json options = volume::parameters_json(o.volume);
+  options["mesher"] = mesher_options_json(o.rub);
   return Json{{"program", kProgram},
               {"version", SKINMESH_VERSION},
               {"command", command},
-              {"input", input_json(o, s)},
-              {"options", volume::parameters_json(o.volume)}};
+              {"input", input_json(o.input, s.molecule.format, s.molecule.size())},
+              {"options", options}};
 }
 
 void write_report(const std::string& path, const Json& json) {
