@@ -78,6 +78,12 @@ add_test(NAME skinmesh_surface_exit_codes
                  ${CMAKE_CURRENT_SOURCE_DIR}/data ${PROJECT_SOURCE_DIR}/examples/gly.pqr
                  ${CMAKE_CURRENT_BINARY_DIR}/cli_surface_exit_codes)
 set_tests_properties(skinmesh_surface_exit_codes PROPERTIES TIMEOUT 300)
+# Exit code 4 of `skinmesh volume` (the mesh fails its checks: not written) and --keep-failed
+# (written as NAME.failed.EXT), on a real TetGen run made to lose the surface.
+add_test(NAME skinmesh_volume_exit_codes
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_volume_exit_codes.sh $<TARGET_FILE:skinmesh>
+                 ${PROJECT_SOURCE_DIR}/examples/born-ion.pqr ${CMAKE_CURRENT_BINARY_DIR}/cli_volume_exit_codes)
+set_tests_properties(skinmesh_volume_exit_codes PROPERTIES TIMEOUT 120)
 
 # Second-order (curved) meshes: validity, nodes on the skin and the sphere, the writers read
 # back with VTK's reader and gmsh's (libgmsh-dev), and `skinmesh volume --order`. libgmsh carries
