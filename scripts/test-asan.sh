@@ -1,24 +1,25 @@
 #!/usr/bin/env bash
 # Builds the fast test suites with AddressSanitizer and UndefinedBehaviorSanitizer (GCC, -O1)
 # into build-asan/ and runs them through CTest. Any report fails the run: UBSan does not
-# recover, ASan (with its leak checker) stops at the first error. The mesher, volume, writer and
-# Poisson-Boltzmann suites are left to the Release run of scripts/test.sh: under the sanitizers
-# they would take too long here.
+# recover, ASan (with its leak checker) stops at the first error. The mesher, volume,
+# output-safety and Poisson-Boltzmann suites are left to the Release run of scripts/test.sh:
+# under the sanitizers they would take too long here.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="$root/build-asan"
 jobs="$(nproc 2>/dev/null || echo 2)"
 
-# The readers' suite and the skin-model and topology suites: minutes under the sanitizers,
-# not the hour of the whole suite.
-SUITES=(test_io test_skin_model test_topology)
+# The readers' suite, the spatial grid's, the skin-model and topology suites, the surface
+# writers and surface quality, and the mesher's Delaunay insertion held against CGAL's:
+# minutes under the sanitizers, not the hour of the whole suite.
+SUITES=(test_io test_hash_grid test_skin_model test_topology test_surface_io test_surface_quality test_rub_delaunay)
 # Tests CTest knows in this build that are not GoogleTest cases of the suites above; the
 # reading-speed bound, which measures the Release build and not a sanitized one; and the
 # skin-model and topology sweeps that take from half a minute to several minutes each under
 # the sanitizers (their code is exercised by the other cases of the same suites). The suites
 # not built here stand in CTest as NAME_NOT_BUILT placeholders (gtest_discover_tests).
-EXCLUDE='^(pb_solver\..*|skinmesh_surface_exit_codes|Io\.MillionAtomXyzrGzIsFast|.*_NOT_BUILT'
-EXCLUDE+='|SkinModel(Continuity\.LocalLengthScaleIsContinuousOnTheSkin|Lipschitz|Projection|Curvature|Reference)\..*'
+EXCLUDE='^(pb_solver\..*|skinmesh_(surface|volume)_exit_codes|Io\.MillionAtomXyzrGzIsFast|.*_NOT_BUILT'
+EXCLUDE+='|SkinModelContinuity\.LocalLengthScaleIsContinuousOnTheSkin|SkinModel(Lipschitz|Projection|Curvature|Reference)\..*'
 EXCLUDE+='|TopologyVsCgal\..*)$'
 
 flags="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
