@@ -13,6 +13,9 @@ endfunction()
 
 set(SKINMESH_TEST_LIBS skinmesh_io)
 skinmesh_test(test_io test_io.cpp)
+# The spatial hash grid every library uses, against brute force.
+set(SKINMESH_TEST_LIBS skinmesh_grid)
+skinmesh_test(test_hash_grid test_hash_grid.cpp)
 
 set(SKINMESH_TEST_LIBS skinmesh_surface CGAL::CGAL)
 skinmesh_test(test_skin_model test_skin_model.cpp)
@@ -40,13 +43,13 @@ skinmesh_test(test_rub_mesher test_rub_mesher.cpp)
 # Random degenerate clusters, the inputs that failed before, and the coordinate bound.
 skinmesh_test(test_degenerate_clusters test_degenerate_clusters.cpp)
 # White-box: RubDelaunay reaches CGAL internals, so it is held against CGAL's public insertion.
-set(SKINMESH_TEST_LIBS skinmesh_surface CGAL::CGAL tsl::robin_map)
+set(SKINMESH_TEST_LIBS skinmesh_surface CGAL::CGAL tsl::robin_map skinmesh_grid)
 skinmesh_test(test_rub_delaunay test_rub_delaunay.cpp)
 target_include_directories(test_rub_delaunay PRIVATE ${PROJECT_SOURCE_DIR}/surface/src)
 set(SKINMESH_TEST_LIBS skinmesh_volume skinmesh_surface skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 skinmesh_test(test_volume test_volume.cpp)
 # The rub volume backend; white-box for the hand-off (volume/src).
-set(SKINMESH_TEST_LIBS skinmesh_volume skinmesh_surface skinmesh_io CGAL::CGAL tsl::robin_map)
+set(SKINMESH_TEST_LIBS skinmesh_volume skinmesh_surface skinmesh_io CGAL::CGAL tsl::robin_map skinmesh_grid)
 skinmesh_test(test_rub_volume test_rub_volume.cpp)
 target_include_directories(test_rub_volume PRIVATE ${PROJECT_SOURCE_DIR}/volume/src)
 # Output safety: the writers and the command line (run as a program, so skinmesh is built first).
@@ -82,6 +85,12 @@ add_test(NAME skinmesh_surface_exit_codes
                  ${CMAKE_CURRENT_SOURCE_DIR}/data ${PROJECT_SOURCE_DIR}/examples/gly.pqr
                  ${CMAKE_CURRENT_BINARY_DIR}/cli_surface_exit_codes)
 set_tests_properties(skinmesh_surface_exit_codes PROPERTIES TIMEOUT 300)
+# Exit code 4 of `skinmesh volume` (the mesh fails its checks: not written) and --keep-failed
+# (written as NAME.failed.EXT), on a real TetGen run made to lose the surface.
+add_test(NAME skinmesh_volume_exit_codes
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_volume_exit_codes.sh $<TARGET_FILE:skinmesh>
+                 ${PROJECT_SOURCE_DIR}/examples/born-ion.pqr ${CMAKE_CURRENT_BINARY_DIR}/cli_volume_exit_codes)
+set_tests_properties(skinmesh_volume_exit_codes PROPERTIES TIMEOUT 120)
 
 # Second-order (curved) meshes: validity, nodes on the skin and the sphere, the writers read
 # back with VTK's reader and gmsh's (libgmsh-dev), and `skinmesh volume --order`. libgmsh carries
