@@ -34,6 +34,24 @@ inline void check_output_folder(const std::string& path) {
   }
 }
 
+// An option of one volume backend given with another would be ignored without a word, which
+// looks as if it took effect: refused instead, naming the backend it belongs to.
+inline void check_backend_options(const CLI::App& command, const std::string& backend) {
+  static const std::pair<std::string, std::string> kOwners[] = {
+      {"--tetgen-", "tetgen"}, {"--allow-surface-steiner", "tetgen"}, {"--cgal-", "cgal"},
+      {"--no-cgal-", "cgal"},  {"--gmsh-", "gmsh"},                   {"--rub-", "rub"}};
+  for (const CLI::Option* option : command.get_options()) {
+    if (option->count() == 0) continue;
+    const std::string name = option->get_name();
+    for (const auto& [prefix, owner] : kOwners) {
+      if (name.rfind(prefix, 0) == 0 && owner != backend) {
+        throw CLI::ValidationError(name, "is an option of --backend " + owner + ", and this run uses --backend " +
+                                             backend + " (leave it out, or choose that backend)");
+      }
+    }
+  }
+}
+
 // shown: what --help prints after the type, e.g. ">= 0"; requirement: the error message.
 inline CLI::Validator number_check(std::function<bool(double)> accept, const std::string& shown,
                                    const std::string& requirement) {

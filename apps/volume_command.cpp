@@ -502,8 +502,9 @@ void add_volume_command(CLI::App& app, std::function<int()>& selected) {
                     "Write a mesh that fails its own checks (surface not kept, a tet of volume <= 0, an invalid "
                     "curved tet) as NAME.failed.EXT; the exit code is 4 either way");
   add_common_options(*command, options->common);
-  command->callback([options, &selected] {
+  command->callback([command, options, &selected] {
     check_common(options->common);
+    check_backend_options(*command, options->common.backend);
     std::vector<NamedPath> outputs;
     for (const std::string& path : options->outputs) outputs.push_back({"--output", path});
     if (!options->common.report_path.empty()) outputs.push_back({"--report", options->common.report_path});

@@ -377,6 +377,20 @@ TEST(CliOptions, UnknownTetgenSwitchIsRefused) {
   EXPECT_NE(err.find("unknown TetGen switch 'Z'"), std::string::npos) << err;
 }
 
+TEST(CliOptions, AnotherBackendsOptionIsRefusedNotIgnored) {
+  const fs::path dir = fresh_dir("cli_backend_options");
+  std::string err;
+  const std::string base = "volume " + kMolecules + "born-ion.pqr -q -o " + (dir / "o.vtu").string();
+  EXPECT_EQ(run_cli(base + " --tetgen-switches V", &err), 105) << err;
+  EXPECT_NE(err.find("--backend tetgen"), std::string::npos) << err;
+  EXPECT_EQ(run_cli(base + " --backend tetgen --gmsh-threads 2", &err), 105) << err;
+  EXPECT_NE(err.find("--backend gmsh"), std::string::npos) << err;
+  EXPECT_EQ(run_cli(base + " --backend gmsh --no-cgal-exude", &err), 105) << err;
+  EXPECT_EQ(run_cli(base + " --backend tetgen --rub-improvement-passes 3", &err), 105) << err;
+  EXPECT_TRUE(listing(dir).empty());
+  EXPECT_EQ(run_cli(base + " --backend tetgen --tetgen-switches V", &err), 0) << err;
+}
+
 TEST(CliOptions, SizesThatCannotFinishAreRefusedUnlessForced) {
   const fs::path dir = fresh_dir("cli_size");
   std::string err;
