@@ -22,6 +22,7 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import kirkwood  # noqa: E402
+from study_table import print_table, progress  # noqa: E402
 
 EXAMPLES = os.path.dirname(HERE)
 CASES = {
@@ -92,11 +93,8 @@ def main():
             for order in args.orders:
                 for eps in args.epsilons:
                     rows.append(study_row(args, name, exact_fn, pqr, backend, order, eps))
-                    print(" | ".join(rows[-1]), file=sys.stderr, flush=True)
-    print("| " + " | ".join(head) + " |")
-    print("|" + "---|" * len(head))
-    for row in rows:
-        print("| " + " | ".join(row) + " |")
+                    progress(rows[-1])
+    print_table(head, rows)
 
 
 if __name__ == "__main__":

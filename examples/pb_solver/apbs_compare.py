@@ -31,6 +31,8 @@ import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from study_table import print_table, progress  # noqa: E402
 
 
 def read_pqr(path):
@@ -214,19 +216,16 @@ def main():
     for surface in args.surfaces:
         for h in args.spacings:
             rows.append(apbs_row(args, atoms, surface, h))
-            print(" | ".join(rows[-1]), file=sys.stderr, flush=True)
+            progress(rows[-1])
     if args.skinmesh:
         for order in args.orders:
             for eps in args.epsilons:
                 for degree in args.degrees:
                     rows.append(fem_row(args, eps, order, degree))
-                    print(" | ".join(rows[-1]), file=sys.stderr, flush=True)
+                    progress(rows[-1])
     head = ["solver", "resolution", "grid / mesh", "dofs", "energy (kJ/mol)", "FEM, mesh reference (kJ/mol)",
             "time (s)", "peak (MB)"]
-    print("| " + " | ".join(head) + " |")
-    print("|" + "---|" * len(head))
-    for row in rows:
-        print("| " + " | ".join(row) + " |")
+    print_table(head, rows)
 
 
 if __name__ == "__main__":
