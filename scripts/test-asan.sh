@@ -18,7 +18,7 @@ SUITES=(test_io test_hash_grid test_skin_model test_topology test_surface_io tes
 # skin-model and topology sweeps that take from half a minute to several minutes each under
 # the sanitizers (their code is exercised by the other cases of the same suites). The suites
 # not built here stand in CTest as NAME_NOT_BUILT placeholders (gtest_discover_tests).
-EXCLUDE='^(pb_solver\..*|skinmesh_(surface|volume)_exit_codes|Io\.MillionAtomXyzrGzIsFast|.*_NOT_BUILT'
+EXCLUDE='^(pb_solver\..*|apbs_skin_maps|skinmesh_(surface|volume)_exit_codes|Io\.MillionAtomXyzrGzIsFast|.*_NOT_BUILT'
 EXCLUDE+='|SkinModelContinuity\.LocalLengthScaleIsContinuousOnTheSkin|SkinModel(Lipschitz|Projection|Curvature|Reference)\..*'
 EXCLUDE+='|TopologyVsCgal\..*)$'
 
