@@ -438,6 +438,7 @@ std::function<void(std::size_t, std::size_t, std::size_t)> meshing_progress(cons
 skinmesh::surface::SurfaceMesh mesh_skin(const SurfaceOptions& options, const skinmesh::io::Molecule& molecule,
                                          SurfaceReport& report, Progress& progress) {
   skinmesh::surface::RubParameters params = options.rub;
+  params.retain_triangulation = false;  // only the volume stage starts from it
   params.progress = meshing_progress("meshing the surface", options.output.quiet);
   skinmesh::apps::SurfacePipelineHooks hooks;
   hooks.progress = &progress;
@@ -456,7 +457,7 @@ skinmesh::surface::SurfaceMesh mesh_skin(const SurfaceOptions& options, const sk
     if (!options.output.quiet) std::cerr << kProgram << ": warning: " << warning << '\n';
     report.warnings.push_back(warning);
   }
-  return std::move(surface.rub.mesh);  // the sample Delaunay triangulation is for the volume stage
+  return std::move(surface.rub.mesh);
 }
 
 void check_mesh(const skinmesh::surface::SurfaceMesh& mesh, const SurfaceOptions& options,

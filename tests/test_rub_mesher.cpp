@@ -457,6 +457,24 @@ TEST(RubMesherBehaviour, DeterministicBitIdentical) {
   }
 }
 
+// Not handing the triangulation out changes nothing of the mesh.
+TEST(RubMesherBehaviour, WithoutRetainedTriangulationTheMeshIsTheSame) {
+  const Atoms atoms = load_molecule("pept.pdb");
+  const SkinModel skin(atoms.centers, atoms.radii, default_skin());
+  const SkinTopology topo = compute_topology(skin);
+  const RubResult kept = rub_mesh(skin, topo);
+  RubParameters surface_only;
+  surface_only.retain_triangulation = false;
+  const RubResult alone = rub_mesh(skin, topo, surface_only);
+  ASSERT_EQ(kept.mesh.vertices.size(), alone.mesh.vertices.size());
+  EXPECT_EQ(std::memcmp(kept.mesh.vertices.data(), alone.mesh.vertices.data(), kept.mesh.vertices.size() * sizeof(Vec3)), 0);
+  EXPECT_TRUE(kept.mesh.triangles == alone.mesh.triangles);
+  EXPECT_TRUE(kept.mesh.triangle_shell == alone.mesh.triangle_shell);
+  EXPECT_FALSE(kept.delaunay.tetrahedra.empty());
+  EXPECT_TRUE(alone.delaunay.tetrahedra.empty());
+  EXPECT_TRUE(alone.delaunay.far_points.empty());
+}
+
 // =============================================================================================
 // Scaffold: the atom centres the mesher puts into its triangulation first.
 

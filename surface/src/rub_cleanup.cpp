@@ -34,7 +34,7 @@ int far_index(const State& st, DT::Vertex_handle v) {
 }  // namespace
 
 std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& st,
-                                                                   std::vector<std::array<int, 4>>& tetrahedra) {
+                                                                   std::vector<std::array<int, 4>>* tetrahedra) {
   const Samples& s = st.samples;
   const int n_samples = static_cast<int>(s.pos.size());
   const double eps = st.params.epsilon;
@@ -48,13 +48,15 @@ std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& 
   for (auto c = st.dt.finite_cells_begin(); c != st.dt.finite_cells_end(); ++c) {
     int info[4];
     for (int k = 0; k < 4; ++k) info[k] = c->vertex(k)->info();
-    std::array<int, 4> t;  // samples first, then scaffold point k as n_samples + k, then the corners
-    for (int k = 0; k < 4; ++k) {
-      t[k] = is_sample(info[k])     ? info[k]
-             : is_scaffold(info[k]) ? n_samples + scaffold_index(info[k])
-                                    : far_index(st, c->vertex(k));
+    if (tetrahedra) {
+      std::array<int, 4> t;  // samples first, then scaffold point k as n_samples + k, then the corners
+      for (int k = 0; k < 4; ++k) {
+        t[k] = is_sample(info[k])     ? info[k]
+               : is_scaffold(info[k]) ? n_samples + scaffold_index(info[k])
+                                      : far_index(st, c->vertex(k));
+      }
+      tetrahedra->push_back(t);  // CGAL's cells are positively oriented
     }
-    tetrahedra.push_back(t);  // CGAL's cells are positively oriented
     for (int i = 0; i < 4; ++i) {
       const int a = info[(i + 1) & 3], b = info[(i + 2) & 3], d = info[(i + 3) & 3];
       if (!is_sample(a) || !is_sample(b) || !is_sample(d)) continue;  // not on the skin

@@ -209,10 +209,13 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   RubResult res;
   // The retained triangulation comes out of the clean-up's pass over the cells: samples first,
   // then the scaffold points.
-  res.delaunay.tetrahedra.reserve(st.dt.number_of_cells());
-  const auto restricted = restricted_delaunay_triangles(st, res.delaunay.tetrahedra);
-  res.delaunay.scaffold_points = st.scaffold.pos;
-  for (const auto& v : st.far_vertices) res.delaunay.far_points.push_back(vec(v->point()));
+  if (params.retain_triangulation) {
+    res.delaunay.tetrahedra.reserve(st.dt.number_of_cells());
+    res.delaunay.scaffold_points = st.scaffold.pos;
+    for (const auto& v : st.far_vertices) res.delaunay.far_points.push_back(vec(v->point()));
+  }
+  const auto restricted =
+      restricted_delaunay_triangles(st, params.retain_triangulation ? &res.delaunay.tetrahedra : nullptr);
   SurfaceMesh& m = res.mesh;
   // The samples are not needed after the clean-up: moved, not copied.
   m.vertices = std::move(st.samples.pos);

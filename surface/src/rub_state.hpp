@@ -291,10 +291,11 @@ void remove_candidate(State& st, const TriKey& key);
 bool locate_new_point(State& st, EdgeKey ab, Vec3& v, CellId& v_cell);
 // rub_cleanup.cpp: the restricted Delaunay triangles of the samples, sorted by key, each with
 // whether its outward normal is minus the plane normal of its sorted vertices. The same pass over
-// the cells appends every finite cell to tetrahedra, positively oriented (scaffold point k
-// numbered samples + k, far point k samples + scaffold + k): the retained triangulation.
+// the cells appends every finite cell to *tetrahedra, positively oriented (scaffold point k
+// numbered samples + k, far point k samples + scaffold + k): the retained triangulation; none
+// when tetrahedra is null.
 std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& st,
-                                                                   std::vector<std::array<int, 4>>& tetrahedra);
+                                                                   std::vector<std::array<int, 4>>* tetrahedra);
 // rub_scaffold.cpp: the atom centres inserted before any sample (they keep conflict regions
 // local); a sample that comes within params.scaffold_clearance rho of one throws ScaffoldConflict.
 struct ScaffoldConflict {};

@@ -30,6 +30,10 @@ struct RubParameters {
   // Least distance, in units of rho(a), a sample a keeps from every scaffold point; 0.6 is what
   // the guarantee needs (a larger value only makes the fallback more likely). 0.6 <= c <= 10.
   double scaffold_clearance = 0.6;
+  // Hand the mesher's Delaunay triangulation out in RubResult::delaunay, for the volume stage
+  // (16 bytes a cell, held beside the triangulation itself during the clean-up); a surface
+  // alone does not need it.
+  bool retain_triangulation = true;
   // Upper bound on sample insertions; 0 derives one from the skin's area and gamma.
   std::size_t max_insertions = 0;
   // Called now and then with (samples so far, shells done, shells in all); may be empty.
@@ -78,7 +82,7 @@ struct RubStats {
 
 struct RubResult {
   SurfaceMesh mesh;
-  SampleDelaunay delaunay;
+  SampleDelaunay delaunay;  // empty unless RubParameters::retain_triangulation
   RubStats stats;
   std::vector<std::string> warnings;  // e.g. a shell that could not be seeded
 };
