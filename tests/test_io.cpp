@@ -540,6 +540,21 @@ TEST(IoBadInput, UnreadableFile) {
   fs::permissions(path, fs::perms::owner_all);
 }
 
+TEST(IoBadInput, GemmiLineNumberPastTheEndNamesNoLine) {
+  // gemmi counts this long line of high bytes as several and blames line 4 of a 2-line file.
+  const std::string path = write_file("long_line.pdb", "HEADER    " + std::string(300, '\xbf') +
+                                                          "\nANISOU    1  N   ALA A   1      2406   1982   1614   "
+                                                          "198   5171  -5147       N\n");
+  try {
+    skinmesh::io::read_molecule(path);
+    FAIL() << "no error";
+  } catch (const skinmesh::io::InputError& e) {
+    EXPECT_LE(e.line(), 3u) << e.what();
+    EXPECT_EQ(std::string(e.what()).find("line 4"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ANISOU"), std::string::npos) << e.what();
+  }
+}
+
 TEST(IoBadInput, UnknownFormat) {
   expect_input_error(fixture("unknown_format.txt"), 0, "unknown molecule format '.txt'");
   io::ReadOptions bad;

@@ -208,8 +208,13 @@ gemmi::Structure parse_structure(const std::string& text, const std::string& pat
     // gemmi's PDB reader counts a line longer than its 80-column buffer as several, so its
     // number can lie past the file's end: then no line is named rather than a wrong one.
     std::size_t line = line_in_gemmi_message(error.what(), path);
-    if (line > static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1) line = 0;
-    throw InputError(path, line, std::string("cannot read the ") + kind + " file: " + error.what());
+    std::string what = error.what();
+    if (line > static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1) {
+      line = 0;
+      const std::string quoted = "Problem in line ";
+      if (what.rfind(quoted, 0) == 0 && what.find(": ") != std::string::npos) what.erase(0, what.find(": ") + 2);
+    }
+    throw InputError(path, line, std::string("cannot read the ") + kind + " file: " + what);
   }
 }
 
