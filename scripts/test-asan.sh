@@ -17,8 +17,11 @@ SUITES=(test_io test_hash_grid test_skin_model test_topology test_surface_io tes
 # reading-speed bound, which measures the Release build and not a sanitized one; and the
 # skin-model and topology sweeps that take from half a minute to several minutes each under
 # the sanitizers (their code is exercised by the other cases of the same suites). The suites
-# not built here stand in CTest as NAME_NOT_BUILT placeholders (gtest_discover_tests).
+# not built here stand in CTest as NAME_NOT_BUILT placeholders (gtest_discover_tests). The
+# reader case of bytes >= 0x80 in a PDB record runs into gemmi's signed shift (util.hpp), which
+# this build halts on and the fuzz targets suppress (tests/fuzz/ubsan.supp says why).
 EXCLUDE='^(pb_solver\..*|apbs_skin_maps|skinmesh_(surface|volume)_exit_codes|Io\.MillionAtomXyzrGzIsFast|.*_NOT_BUILT'
+EXCLUDE+='|IoBadInput\.GemmiLineNumberPastTheEndNamesNoLine'
 EXCLUDE+='|SkinModelContinuity\.LocalLengthScaleIsContinuousOnTheSkin|SkinModel(Lipschitz|Projection|Curvature|Reference)\..*'
 EXCLUDE+='|TopologyVsCgal\..*)$'
 
