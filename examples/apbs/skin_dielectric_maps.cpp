@@ -16,8 +16,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli_checks.hpp"
 #include "molecule_input.hpp"
 #include "skinmesh/io/molecule.hpp"
+#include "skinmesh/io/surface_mesh_io.hpp"
 #include "skinmesh/surface/skin_model.hpp"
 
 namespace {
@@ -35,7 +37,7 @@ struct Grid {
 
 // One staggered map: the grid's nodes shifted by h/2 along `axis`, padded by one node.
 void write_map(const SkinModel& model, const Grid& grid, int axis, double eps_in, double eps_out,
-               const std::string& path) {
+               const std::string& temp_path) {
   std::array<int, 3> n{};
   std::array<double, 3> origin{}, h{};
   for (int a = 0; a < 3; ++a) {
@@ -43,9 +45,8 @@ void write_map(const SkinModel& model, const Grid& grid, int axis, double eps_in
     n[a] = grid.dime[a] + 2;
     origin[a] = grid.min(a) - h[a] + (a == axis ? 0.5 * h[a] : 0.0);
   }
-  const std::string tmp = path + ".tmp";
-  std::FILE* out = std::fopen(tmp.c_str(), "w");
-  if (!out) throw std::runtime_error("cannot write " + tmp);
+  std::FILE* out = std::fopen(temp_path.c_str(), "w");
+  if (!out) throw std::runtime_error("cannot open a temporary file");
   std::fprintf(out, "# skin dielectric map, eps_in %g, eps_out %g, shifted along %c\n", eps_in, eps_out, "xyz"[axis]);
   std::fprintf(out, "object 1 class gridpositions counts %d %d %d\n", n[0], n[1], n[2]);
   std::fprintf(out, "origin %.10e %.10e %.10e\n", origin[0], origin[1], origin[2]);
@@ -75,10 +76,7 @@ void write_map(const SkinModel& model, const Grid& grid, int axis, double eps_in
   std::fprintf(out, "object \"dielectric map\" class field\ncomponent \"positions\" value 1\n"
                     "component \"connections\" value 2\ncomponent \"data\" value 3\n");
   const bool ok = std::fflush(out) == 0 && !std::ferror(out);
-  if (std::fclose(out) != 0 || !ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write " + path);
-  }
+  if (std::fclose(out) != 0 || !ok) throw std::runtime_error("write failed (disk full or I/O error)");
 }
 
 }  // namespace
@@ -98,12 +96,20 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", prefix, "writes PREFIX-x.dx, PREFIX-y.dx, PREFIX-z.dx")->required();
   CLI11_PARSE(app, argc, argv);
   try {
+    std::vector<skinmesh::io::AtomicOutput> maps;
+    for (int axis = 0; axis < 3; ++axis) {
+      maps.push_back({prefix + "-" + "xyz"[axis] + ".dx", {}});
+      skinmesh::apps::check_output_folder(maps.back().path);  // before the work, not after it
+      skinmesh::io::check_output_target(maps.back().path);
+    }
     const skinmesh::io::Molecule molecule = skinmesh::apps::read_input_molecule(input);
     const auto centres = skinmesh::apps::atom_centres(molecule);
     const SkinModel model = skinmesh::apps::build_skin_model(molecule, centres, input.skin_parameters());
     for (int axis = 0; axis < 3; ++axis) {
-      write_map(model, grid, axis, eps_in, eps_out, prefix + "-" + "xyz"[axis] + ".dx");
+      maps[axis].write = [&, axis](const std::string& temp) { write_map(model, grid, axis, eps_in, eps_out, temp); };
     }
+    // The three maps appear together or not at all.
+    skinmesh::io::write_atomically_together(maps);
   } catch (const std::exception& e) {
     std::cerr << "skin_dielectric_maps: " << e.what() << "\n";
     return 2;
