@@ -16,8 +16,8 @@
 namespace skinmesh::apps {
 
 // The output folders must exist before the meshing starts: finding out at the end would throw
-// the whole run away.
-// Outputs are written through symbolic links, so a link's target folder is the one that counts.
+// the whole run away. Outputs are written through symbolic links, so for a link the folder of
+// its target counts too.
 inline void check_output_folder(const std::string& path) {
   const std::filesystem::path folder = std::filesystem::path(path).parent_path();
   if (!folder.empty() && !std::filesystem::is_directory(folder)) {

@@ -123,12 +123,13 @@ std::vector<DT::Facet> kept_facets_near_outer(const DT& dt, const Domain& domain
   try {
     return kept_facets(dt, domain, domain_vertex, "rub", "the retained triangulation");
   } catch (const VolumeError& e) {
-    if (!(domain.info.min_clearance < 2.0 * domain.info.surface_edge_mean)) throw;
+    const double needed = 2.0 * domain.info.surface_edge_mean;
+    if (!(domain.info.min_clearance < needed)) throw;
     char hint[200];
     std::snprintf(hint, sizeof hint,
                   "; the outer boundary passes %.3g A from the surface, inside the surface triangles' "
                   "empty spheres: use a larger --margin (%.3g A or more) or another --backend",
-                  domain.info.min_clearance, 2.0 * domain.info.surface_edge_mean);
+                  domain.info.min_clearance, needed);
     throw VolumeError(e.what() + std::string(hint), e.offending_triangles());
   }
 }
