@@ -5,9 +5,9 @@ Usage: test_apbs_maps.py MAPS_TOOL
 
 One atom at probe 0: its skin is the sphere of its radius, which is also APBS's own molecular
 surface at srad 0, so the energy APBS solves on our maps must be the one it solves on its own
-surface, to the last printed digit. A map off by half a cell along any axis (the staggering
-APBS reads the x, y and z maps with), or written in the wrong order of axes, moves the energy by
-several percent at this spacing. Exit code 77 (a skip for CTest) only when `apbs` is missing.
+surface, to the last printed digit. A map off by half a cell (the staggering APBS reads the x, y
+and z maps with) moves the energy by several percent at this spacing: 8.5 % for the x map.
+Exit code 77 (a skip for CTest) only when `apbs` is missing.
 """
 import os
 import shutil
@@ -17,14 +17,8 @@ import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 STUDY = os.path.join(ROOT, "examples", "pb_solver", "apbs_compare.py")
-
-
-def energy(out_file):
-    with open(out_file) as f:
-        for line in f:
-            if "Global net ELEC energy" in line:
-                return float(line.split("=")[1].split()[0])
-    raise AssertionError(f"no energy in {out_file}")
+sys.path.insert(0, os.path.dirname(STUDY))
+from apbs_compare import apbs_energy  # noqa: E402
 
 
 def main():
@@ -42,8 +36,10 @@ def main():
         subprocess.run([sys.executable, STUDY, pqr, tmp, "--probe", "0", "--spacings", "0.7", "--surfaces",
                         "skin", "mol", "--mol-srad", "0", "--margin", "8", "--maps-tool", sys.argv[1]],
                        check=True, stdout=subprocess.DEVNULL)
-        skin = energy(os.path.join(tmp, "skin-h0.7", "apbs.out"))
-        mol = energy(os.path.join(tmp, "mol-h0.7", "apbs.out"))
+        skin = apbs_energy(os.path.join(tmp, "skin-h0.7", "apbs.out"))
+        mol = apbs_energy(os.path.join(tmp, "mol-h0.7", "apbs.out"))
+        if skin is None or mol is None:
+            sys.exit(f"FAILED: no energy in {tmp}/skin-h0.7 or mol-h0.7 apbs.out")
         print(f"APBS on the skin maps {skin:.6f} kJ/mol, on its own srad 0 surface {mol:.6f} kJ/mol")
         if abs(skin - mol) > 1e-6 * abs(mol):
             failures.append(f"energies differ: maps {skin}, srfm mol {mol}")
