@@ -25,7 +25,6 @@ import argparse
 import json
 import math
 import os
-import resource
 import subprocess
 import sys
 import time
@@ -38,11 +37,17 @@ from study_table import print_table, progress  # noqa: E402
 def read_pqr(path):
     """Atom positions and radii (whitespace-separated PQR: the last five fields)."""
     atoms = []
-    with open(path) as f:
-        for line in f:
-            if line.startswith(("ATOM", "HETATM")):
-                t = line.split()
-                atoms.append(([float(v) for v in t[-5:-2]], float(t[-1])))
+    try:
+        with open(path) as f:
+            for lineno, line in enumerate(f, 1):
+                if line.startswith(("ATOM", "HETATM")):
+                    t = line.split()
+                    try:
+                        atoms.append(([float(v) for v in t[-5:-2]], float(t[-1])))
+                    except (ValueError, IndexError):
+                        sys.exit(f"apbs_compare: {path}:{lineno}: expected 'x y z charge radius' at the end")
+    except OSError as e:
+        sys.exit(f"apbs_compare: {path}: cannot read: {e.strerror}")
     if not atoms:
         sys.exit(f"apbs_compare: {path}: no ATOM or HETATM records")
     return atoms
