@@ -26,7 +26,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(ZLIB REQUIRED)
 find_package(CLI11 CONFIG QUIET)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(TBB QUIET)
+find_package(TBB REQUIRED)
 find_package(tsl-robin-map REQUIRED)
 
 set(SKINMESH_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH

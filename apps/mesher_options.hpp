@@ -14,6 +14,10 @@ namespace skinmesh::apps {
 
 void add_mesher_options(CLI::App& command, surface::RubParameters& params);
 
+// --block-width and --threads (meshing in blocks), for the commands that mesh a surface alone:
+// a volume mesh starts from one retained triangulation, which blocks do not make.
+void add_block_options(CLI::App& command, surface::RubParameters& params);
+
 // Ranges that depend on two options (gamma's bound depends on epsilon), checked by the mesher's
 // own validate() and reported as a CLI11 validation error.
 void check_mesher_options(const surface::RubParameters& params);

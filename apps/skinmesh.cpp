@@ -417,8 +417,8 @@ skinmesh::io::TriangleMeshData triangle_mesh_data(const skinmesh::surface::Surfa
   return data;
 }
 
-// Progress of the mesher on the open "meshing" line: the samples so far and the shell being
-// meshed, a few times a second. Empty (no output) when progress lines are off.
+// Progress of the mesher on the open "meshing" line: the samples so far and the part (shell, or
+// block when meshing in blocks) being meshed, a few times a second. Empty (no output) when progress lines are off.
 std::function<void(std::size_t, std::size_t, std::size_t)> meshing_progress(const std::string& phase,
                                                                              bool quiet) {
   if (quiet || isatty(STDERR_FILENO) != 1) return {};
@@ -427,11 +427,13 @@ std::function<void(std::size_t, std::size_t, std::size_t)> meshing_progress(cons
     if (since_shown->seconds() < 0.2) return;
     since_shown->restart();
     const std::size_t current = std::min(shells_done + 1, shells);
-    std::fprintf(stderr, "\r%s: %s ... %zu samples (shell %zu of %zu)", kProgram, phase.c_str(), samples,
+    std::fprintf(stderr, "\r%s: %s ... %zu samples (part %zu of %zu)", kProgram, phase.c_str(), samples,
                  current, shells);
     std::fflush(stderr);
   };
 }
+
+std::string option_text(double value);
 
 // The molecule's skin model, topology and surface mesh (surface_pipeline.hpp), with the figures
 // the report quotes; a run too large for the machine is refused before the topology.
@@ -444,6 +446,11 @@ skinmesh::surface::SurfaceMesh mesh_skin(const SurfaceOptions& options, const sk
   hooks.progress = &progress;
   hooks.check_model = [&](const skinmesh::surface::SkinModel& model) {
     skinmesh::apps::check_run_size(model, params, nullptr, options.force);
+    const double min_width = skinmesh::surface::min_block_width(model);
+    if (params.block_width > 0 && params.block_width < min_width)
+      throw CLI::ValidationError("--block-width", "is " + option_text(params.block_width) + " A, below the " +
+                                                      option_text(std::ceil(min_width * 10) / 10) +
+                                                      " A this molecule needs (about 5 ball radii)");
   };
   skinmesh::apps::SkinSurface surface =
       skinmesh::apps::mesh_molecule_surface(molecule, options.input.skin_parameters(), params, hooks);
@@ -562,6 +569,8 @@ Json checks_json(const SurfaceReport& r) {
 
 Json surface_options_json(const SurfaceOptions& o) {
   Json j = skinmesh::apps::mesher_options_json(o.rub);
+  j["block_width"] = o.rub.block_width;
+  j["threads"] = o.rub.threads;
   j["output"] = o.mesh_path;
   j["report"] = o.report_path;
   j["self_intersection_check"] = !o.skip_self_intersection;
@@ -602,7 +611,10 @@ Json surface_json(const SurfaceReport& r) {
         {"scaffold_points", r.mesher.scaffold_points},
         {"scaffold_dropped", r.mesher.scaffold_dropped},
         {"front_edges_processed", r.mesher.front_edges_processed},
-        {"seeds", r.mesher.seeds}}},
+        {"seeds", r.mesher.seeds},
+        {"blocks", r.mesher.blocks},
+        {"halo_insertions", r.mesher.halo_insertions},
+        {"peak_block_cells", r.mesher.peak_block_cells}}},
       {"seconds", r.seconds.total()},
       {"timings",
        {{"read", r.seconds.read},
@@ -643,6 +655,7 @@ void print_surface_input_lines(const SurfaceReport& r, std::ostream& out) {
                        << (!r.options.rub.scaffold      ? std::string("off")
                            : r.mesher.scaffold_dropped ? std::string("dropped (a sample came nearer a scaffold point than the clearance)")
                                                        : std::to_string(r.mesher.scaffold_points) + " points (atom centres, solvent lattice)")
+                       << (r.mesher.blocks > 1 ? "; " + std::to_string(r.mesher.blocks) + " blocks" : std::string())
                        << '\n';
 }
 
@@ -770,6 +783,7 @@ void add_surface_options(CLI::App& command, SurfaceOptions& options) {
       ->required()
       ->check(surface_mesh_extension());
   skinmesh::apps::add_mesher_options(command, options.rub);
+  skinmesh::apps::add_block_options(command, options.rub);
   command.add_option("--report", options.report_path, "Also write the report as JSON to this file");
   command.add_flag("--no-self-intersection-check", options.skip_self_intersection,
                    "Skip the exact self-intersection test of the mesh (it takes a while on large meshes)");

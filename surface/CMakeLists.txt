@@ -10,6 +10,7 @@ add_library(skinmesh_surface
   src/rub_point_placement.cpp
   src/rub_cleanup.cpp
   src/rub_scaffold.cpp
+  src/rub_blocks.cpp
   src/surface_quality.cpp
 )
 # The mixed-complex walk relies on both cells of a facet computing bit-identical planes:
@@ -17,4 +18,4 @@ add_library(skinmesh_surface
 target_compile_options(skinmesh_surface PRIVATE -ffp-contract=off)
 target_include_directories(skinmesh_surface PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(skinmesh_surface PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL tsl::robin_map skinmesh_grid skinmesh_warnings)
+target_link_libraries(skinmesh_surface PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL TBB::tbb tsl::robin_map skinmesh_grid skinmesh_warnings)

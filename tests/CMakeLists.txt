@@ -40,6 +40,10 @@ target_link_libraries(skinmesh_test_support
 target_compile_definitions(skinmesh_test_support PRIVATE SKINMESH_SHARED_DIR="${SKINMESH_SHARED_DIR}")
 set(SKINMESH_TEST_LIBS skinmesh_test_support skinmesh_surface skinmesh_io CGAL::CGAL)
 skinmesh_test(test_rub_mesher test_rub_mesher.cpp)
+# Meshing in blocks: the seams, the shells and determinism across thread counts.
+set(SKINMESH_TEST_LIBS skinmesh_test_support skinmesh_surface skinmesh_io skinmesh_grid CGAL::CGAL)
+skinmesh_test(test_rub_blocks test_rub_blocks.cpp)
+set(SKINMESH_TEST_LIBS skinmesh_test_support skinmesh_surface skinmesh_io CGAL::CGAL)
 # Random degenerate clusters, the inputs that failed before, and the coordinate bound.
 skinmesh_test(test_degenerate_clusters test_degenerate_clusters.cpp)
 # White-box: RubDelaunay reaches CGAL internals, so it is held against CGAL's public insertion.

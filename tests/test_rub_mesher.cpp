@@ -419,22 +419,6 @@ TEST(RubMesherChecks, EachCheckFailsOnABrokenMesh) {
 // =============================================================================================
 // Determinism.
 
-namespace {
-
-void expect_same_mesh(const RubResult& a, const RubResult& b, const std::string& what) {
-  SCOPED_TRACE(what);
-  const SurfaceMesh &x = a.mesh, &y = b.mesh;
-  ASSERT_EQ(x.vertices.size(), y.vertices.size());
-  ASSERT_EQ(x.triangles.size(), y.triangles.size());
-  // memcmp: bit-identical, not merely equal (== would accept -0 for 0).
-  EXPECT_EQ(std::memcmp(x.vertices.data(), y.vertices.data(), x.vertices.size() * sizeof(Vec3)), 0);
-  EXPECT_EQ(std::memcmp(x.normals.data(), y.normals.data(), x.normals.size() * sizeof(Vec3)), 0);
-  EXPECT_TRUE(x.triangles == y.triangles);
-  EXPECT_TRUE(x.triangle_shell == y.triangle_shell);
-  EXPECT_TRUE(a.delaunay.tetrahedra == b.delaunay.tetrahedra);
-}
-
-}  // namespace
 
 TEST(RubMesherBehaviour, DeterministicBitIdentical) {
   for (const char* file : {"pept.pdb", "gly.pqr"}) {

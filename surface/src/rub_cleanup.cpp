@@ -34,7 +34,8 @@ int far_index(const State& st, DT::Vertex_handle v) {
 }  // namespace
 
 std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& st,
-                                                                   std::vector<std::array<int, 4>>* tetrahedra) {
+                                                                   std::vector<std::array<int, 4>>* tetrahedra,
+                                                                   const std::function<bool(int, int, int)>& keep) {
   const Samples& s = st.samples;
   const int n_samples = static_cast<int>(s.pos.size());
   const double eps = st.params.epsilon;
@@ -67,6 +68,7 @@ std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& 
       if ((s.pos[a] - s.pos[b]).squaredNorm() >= b2 || (s.pos[b] - s.pos[d]).squaredNorm() >= b2 ||
           (s.pos[a] - s.pos[d]).squaredNorm() >= b2)
         continue;
+      if (keep && !keep(a, b, d)) continue;
       const DT::Facet f(c, i);
       const bool marked = facet_marked(f);
       const TriKey key = tri_key(a, b, d);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -58,20 +59,6 @@ void insert_far_points(State& st) {
   }
 }
 
-// Upper bound on insertions: empty gamma-balls make the samples gamma rho-separated, so a shell
-// of area A holds at most about A / (pi (gamma rho / 2)^2) of them. The area is bounded by the
-// skin spheres' areas and rho from below by a quarter of the smallest sphere patch radius.
-std::size_t insertion_bound(const SkinModel& skin, double gamma) {
-  double area = 0, r_min = HUGE_VAL;
-  for (std::size_t i = 0; i < skin.num_balls(); ++i) {
-    const double r = patch_radius(skin, i);
-    area += 4.0 * M_PI * r * r;
-    r_min = std::min(r_min, r);
-  }
-  const double rho_lo = 0.25 * r_min;
-  return static_cast<std::size_t>(4.0 * area / (M_PI * std::pow(0.5 * gamma * rho_lo, 2))) + 10000;
-}
-
 // A mixed cell whose weight w_X vanishes carries a cone, not a hyperboloid, when its focus lies in
 // the cell: the skin is singular there (two balls touching tangentially, or a void shrunk to a
 // point), rho is 0 and no epsilon-sampling exists. Report it instead of meshing nonsense.
@@ -97,27 +84,74 @@ void check_skin_is_smooth(const SkinModel& skin) {
   }
 }
 
+// Algorithm 1's loop over the shells: the samples, their triangulation and the candidates.
+void sample_skin(State& st, const SkinTopology& topology, const ScaffoldPoints* scaffold,
+                 std::vector<std::string>& warnings) {
+  start_triangulation(st, scaffold);
+  const std::size_t bound = insertion_bound(st.skin, st.params);
+  const std::size_t n_shells = topology.shells.size();
+  for (std::size_t i = 0; i < n_shells; ++i) {
+    st.current_shell = static_cast<int>(i);
+    const Shell& shell = topology.shells[i];
+    if (shell.seed_cell >= 0 && seed_triangle(st, shell.seed, st.skin.locate(shell.seed, shell.seed_cell)))
+      ++st.stats.seeds;
+    else
+      warnings.push_back("shell " + std::to_string(i) + (shell.cavity ? " (cavity)" : "") +
+                         ": no seed triangle (no seed point, or its seed lies in another shell's gamma-balls); "
+                         "the shell is missing from the mesh");
+    std::function<void()> progress;
+    if (st.params.progress) progress = [&st, i, n_shells] { st.params.progress(st.samples.pos.size(), i, n_shells); };
+    advance_front(st, bound, Window{}, progress);
+  }
+}
+
+}  // namespace
+
+// Upper bound on insertions: empty gamma-balls make the samples gamma rho-separated, so a shell
+// of area A holds at most about A / (pi (gamma rho / 2)^2) of them. The area is bounded by the
+// skin spheres' areas and rho from below by a quarter of the smallest sphere patch radius.
+std::size_t insertion_bound(const SkinModel& skin, const RubParameters& params) {
+  if (params.max_insertions) return params.max_insertions;
+  double area = 0, r_min = HUGE_VAL;
+  for (std::size_t i = 0; i < skin.num_balls(); ++i) {
+    const double r = patch_radius(skin, i);
+    area += 4.0 * M_PI * r * r;
+    r_min = std::min(r_min, r);
+  }
+  const double rho_lo = 0.25 * r_min;
+  return static_cast<std::size_t>(4.0 * area / (M_PI * std::pow(0.5 * params.gamma * rho_lo, 2))) + 10000;
+}
+
+void start_triangulation(State& st, const ScaffoldPoints* scaffold, const std::function<bool(const Vec3&)>& keep) {
+  const SkinModel& skin = st.skin;
+  // Grid cells as wide as the largest gamma-ball search on sphere patches: at most 8 cells a query.
+  double r_max = 0;
+  for (std::size_t i = 0; i < skin.num_balls(); ++i) r_max = std::max(r_max, patch_radius(skin, i));
+  st.samples.grid.reset(1.01 * st.params.gamma * r_max / (1.0 - st.params.gamma));
+  st.samples.lipschitz_rho = skin.parameters().shrink == 0.5;
+  insert_far_points(st);
+  if (scaffold) insert_scaffold(st, *scaffold, keep);
+}
+
 // Seed triangle: the seed and two points a short step away in its tangent plane, projected.
 // Its side L must exceed gamma rho (empty gamma-balls) while its circumradius L/sqrt 3 stays below
 // epsilon/(1-epsilon) rho (a candidate): L is the geometric mean of the two bounds, each taken
 // with a margin for rho changing by up to L across the triangle (rho is 1-Lipschitz).
-bool seed_shell(State& st, const Shell& shell) {
+bool seed_triangle(State& st, const Vec3& seed, CellId c0) {
   const SkinModel& skin = st.skin;
-  if (shell.seed_cell < 0) return false;  // topology found no crossing for this shell
-  CellId c0 = skin.locate(shell.seed, shell.seed_cell);
-  const double rho0 = skin.local_length_scale(shell.seed, c0);
-  if (st.samples.in_union_of_balls(shell.seed, rho0, st.params.gamma)) return false;
-  const Vec3 n = skin.normal(shell.seed, c0);
+  const double rho0 = skin.local_length_scale(seed, c0);
+  if (st.samples.in_union_of_balls(seed, rho0, st.params.gamma)) return false;
+  const Vec3 n = skin.normal(seed, c0);
   const Vec3 t1 = n.unitOrthogonal(), t2 = n.cross(t1);
   const double eps = st.params.epsilon;
   const double lo = 1.1 * st.params.gamma, hi = 0.9 * std::sqrt(3.0) * eps / (1.0 - eps);
   const double side = std::sqrt(lo * hi) / (1.0 + 0.5 * std::sqrt(lo * hi)) * rho0;
   DT::Cell_handle hint = DT::Cell_handle();
-  DT::Vertex_handle v0 = insert_sample(st, shell.seed, c0, hint);
+  DT::Vertex_handle v0 = insert_sample(st, seed, c0, hint);
   if (v0 == DT::Vertex_handle()) return false;
   for (int k = 0; k <= 1; ++k) {
     const double ang = k * M_PI / 3.0;  // 0 and 60 degrees: an equilateral triangle with the seed
-    const Vec3 q = shell.seed + side * (std::cos(ang) * t1 + std::sin(ang) * t2);
+    const Vec3 q = seed + side * (std::cos(ang) * t1 + std::sin(ang) * t2);
     CellId c = c0;
     const auto p = skin.project_along(q, n, rho0, &c);
     if (!p) continue;
@@ -128,7 +162,7 @@ bool seed_shell(State& st, const Shell& shell) {
   return true;
 }
 
-void mesh_shell(State& st, std::size_t bound, std::size_t shells_done, std::size_t shells_total) {
+void advance_front(State& st, std::size_t bound, const Window& window, const std::function<void()>& progress) {
   while (!st.front.empty()) {
     const EdgeKey e = st.front.front();
     st.front.pop_front();
@@ -140,6 +174,12 @@ void mesh_shell(State& st, std::size_t bound, std::size_t shells_done, std::size
       ++st.stats.rejected_points;
       continue;
     }
+    if (!window.contains(v)) {
+      if (window.alarms(v)) throw BlockOverflow{};
+      continue;  // another block's to place
+    }
+    // The new sample continues the shell of its front edge.
+    st.current_shell = st.samples.shell[edge_a(e)];
     const auto t0 = Clock::now();
     insert_sample(st, v, vc, st.samples.vertex[edge_a(e)]->cell());
     st.stats.seconds_delaunay += seconds_since(t0);
@@ -147,34 +187,105 @@ void mesh_shell(State& st, std::size_t bound, std::size_t shells_done, std::size
       throw std::runtime_error("RUB mesher: more than " + std::to_string(bound) +
                                " sample insertions (the bound from the skin area and gamma); the front did not "
                                "close, which points to a degenerate skin (e.g. a pinched neck with rho near 0)");
-    if (st.params.progress && st.stats.insertions % 4096 == 0)
-      st.params.progress(st.samples.pos.size(), shells_done, shells_total);
+    if (progress && st.stats.insertions % 4096 == 0) progress();
   }
 }
 
-// Algorithm 1's loop over the shells: the samples, their triangulation and the candidates.
-void sample_skin(State& st, const SkinTopology& topology, bool with_scaffold, std::vector<std::string>& warnings) {
-  const SkinModel& skin = st.skin;
-  const RubParameters& params = st.params;
-  const double s = skin.parameters().shrink;
-  // Grid cells as wide as the largest gamma-ball search on sphere patches: at most 8 cells a query.
-  double r_max = 0;
-  for (std::size_t i = 0; i < skin.num_balls(); ++i) r_max = std::max(r_max, patch_radius(skin, i));
-  st.samples.grid.reset(1.01 * params.gamma * r_max / (1.0 - params.gamma));
-  st.samples.lipschitz_rho = s == 0.5;
-  insert_far_points(st);
-  if (with_scaffold) insert_scaffold(st);
-  const std::size_t bound = params.max_insertions ? params.max_insertions : insertion_bound(skin, params.gamma);
-  const std::size_t n_shells = topology.shells.size();
-  for (std::size_t i = 0; i < n_shells; ++i) {
-    st.current_shell = static_cast<int>(i);
-    if (seed_shell(st, topology.shells[i])) ++st.stats.seeds;
-    else
-      warnings.push_back("shell " + std::to_string(i) + (topology.shells[i].cavity ? " (cavity)" : "") +
-                         ": no seed triangle (no seed point, or its seed lies in another shell's gamma-balls); "
-                         "the shell is missing from the mesh");
-    mesh_shell(st, bound, i, n_shells);
+}  // namespace rub
+
+namespace rub {
+namespace {
+
+// The whole skin in one triangulation (Algorithm 1 as the paper gives it), with the retained
+// triangulation when asked for.
+MeshedSamples mesh_serially(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
+                            RubResult& res) {
+  auto state = std::make_unique<State>(skin, params);
+  MeshedSamples out;
+  bool scaffold_dropped = false;
+  const auto t_start = Clock::now();
+  std::optional<ScaffoldPoints> scaffold;
+  if (params.scaffold) scaffold = scaffold_points(skin);
+  try {
+    sample_skin(*state, topology, scaffold ? &*scaffold : nullptr, out.warnings);
+  } catch (const ScaffoldConflict&) {
+    // A sample came too close to an atom centre: the scaffold could have changed a decision,
+    // so the whole sampling is redone without it (same mesh as with params.scaffold = false).
+    scaffold_dropped = true;
+    state = std::make_unique<State>(skin, params);
+    out.warnings.clear();
+    sample_skin(*state, topology, nullptr, out.warnings);
   }
+  scaffold.reset();
+  State& st = *state;
+  st.stats.scaffold_points = st.scaffold.pos.size();
+  st.stats.scaffold_dropped = scaffold_dropped;
+  st.stats.seconds_meshing = seconds_since(t_start);
+  // Clean-up: the restricted Delaunay triangles of the final epsilon-sampling are the mesh.
+  // The retained triangulation comes out of the clean-up's pass over the cells: samples first,
+  // then the scaffold points.
+  const auto t_clean = Clock::now();
+  if (params.retain_triangulation) {
+    res.delaunay.tetrahedra.reserve(st.dt.number_of_cells());
+    res.delaunay.scaffold_points = st.scaffold.pos;
+    for (const auto& v : st.far_vertices) res.delaunay.far_points.push_back(vec(v->point()));
+  }
+  out.restricted = restricted_delaunay_triangles(st, params.retain_triangulation ? &res.delaunay.tetrahedra : nullptr);
+  // The samples are not needed after the clean-up: moved, not copied.
+  out.pos = std::move(st.samples.pos);
+  out.normal = std::move(st.samples.normal);
+  out.rho = std::move(st.samples.rho);
+  out.shell = std::move(st.samples.shell);
+  st.stats.seconds_cleanup = seconds_since(t_clean);
+  res.stats = st.stats;
+  return out;
+}
+
+// The theory promises a closed mesh per shell; say so when this sampling did not deliver one.
+void check_shells_closed(const SurfaceMesh& m, std::size_t n_shells, std::vector<std::string>& warnings) {
+  std::vector<std::size_t> shell_triangles(n_shells, 0), shell_boundary(n_shells, 0);
+  std::vector<EdgeKey> edges;  // sorted, each edge's uses are a run
+  edges.reserve(3 * m.triangles.size());
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    ++shell_triangles[m.triangle_shell[t]];
+    for (int k = 0; k < 3; ++k) edges.push_back(edge_key(m.triangles[t][k], m.triangles[t][(k + 1) % 3]));
+  }
+  std::sort(edges.begin(), edges.end());
+  for (std::size_t i = 0, j = 0; i < edges.size(); i = j) {
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    if (j - i != 2) ++shell_boundary[m.vertex_shell[edge_a(edges[i])]];
+  }
+  for (std::size_t i = 0; i < n_shells; ++i) {
+    if (shell_triangles[i] == 0)
+      warnings.push_back("shell " + std::to_string(i) + ": no triangles");
+    else if (shell_boundary[i] > 0)
+      warnings.push_back("shell " + std::to_string(i) + ": " + std::to_string(shell_boundary[i]) +
+                         " edges not shared by exactly two triangles (mesh not closed)");
+  }
+}
+
+// The mesh of the samples' restricted Delaunay triangles, with a warning for each shell that is
+// not closed; ms is emptied.
+void assemble_mesh(MeshedSamples& ms, const SkinTopology& topology, RubResult& res) {
+  const auto t0 = Clock::now();
+  SurfaceMesh& m = res.mesh;
+  m.vertices = std::move(ms.pos);
+  m.normals = std::move(ms.normal);
+  m.local_length_scale = std::move(ms.rho);
+  m.vertex_shell = std::move(ms.shell);
+  m.shells = topology.shells;
+  m.triangles.reserve(ms.restricted.size());
+  m.triangle_shell.reserve(ms.restricted.size());
+  for (const auto& [key, flipped] : ms.restricted) {
+    std::array<int, 3> t{key[0], key[1], key[2]};
+    if (flipped) std::swap(t[1], t[2]);
+    m.triangles.push_back(t);
+    m.triangle_shell.push_back(m.vertex_shell[t[0]]);
+  }
+  ms.restricted = {};
+  check_shells_closed(m, topology.shells.size(), ms.warnings);
+  res.warnings = std::move(ms.warnings);
+  res.stats.seconds_cleanup += seconds_since(t0);
 }
 
 }  // namespace
@@ -183,79 +294,31 @@ void sample_skin(State& st, const SkinTopology& topology, bool with_scaffold, st
 RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params) {
   using namespace rub;
   validate(params);
-  const auto t_start = Clock::now();
   if (!skin.num_balls()) throw std::invalid_argument("RUB mesher: the skin has no balls");
   check_skin_is_smooth(skin);
-  auto state = std::make_unique<State>(skin, params);
-  std::vector<std::string> res_warnings;
-  bool scaffold_dropped = false;
-  try {
-    sample_skin(*state, topology, params.scaffold, res_warnings);
-  } catch (const ScaffoldConflict&) {
-    // A sample came too close to an atom centre: the scaffold could have changed a decision,
-    // so the whole sampling is redone without it (same mesh as with params.scaffold = false).
-    scaffold_dropped = true;
-    state = std::make_unique<State>(skin, params);
-    res_warnings.clear();
-    sample_skin(*state, topology, false, res_warnings);
+  const BlockLayout layout = choose_blocks(skin, topology, params);
+  if (layout.slabs.size() > 1) {
+    std::string failure;
+    try {
+      RubResult res;
+      MeshedSamples ms = mesh_in_blocks(skin, topology, params, layout, res.stats);
+      assemble_mesh(ms, topology, res);
+      if (res.warnings.empty()) return res;
+      failure = "left a shell open (" + res.warnings.front() + ")";
+    } catch (const BlockOverflow&) {
+      failure = "found skin its first phase left unsampled farther from a slab than the blocks allow";
+    }
+    // The blocks' result would not be the closed mesh the theory promises: mesh it whole.
+    RubResult res;
+    MeshedSamples ms = mesh_serially(skin, topology, params, res);
+    assemble_mesh(ms, topology, res);
+    res.warnings.insert(res.warnings.begin(), "meshing in " + std::to_string(layout.slabs.size()) + " blocks " +
+                                                  failure + "; meshed again in one triangulation");
+    return res;
   }
-  State& st = *state;
-  st.stats.scaffold_points = st.scaffold.pos.size();
-  st.stats.scaffold_dropped = scaffold_dropped;
-  const std::size_t n_shells = topology.shells.size();
-  st.stats.seconds_meshing = seconds_since(t_start);
-  // Clean-up: the restricted Delaunay triangles of the final epsilon-sampling are the mesh.
-  const auto t_clean = Clock::now();
   RubResult res;
-  // The retained triangulation comes out of the clean-up's pass over the cells: samples first,
-  // then the scaffold points.
-  if (params.retain_triangulation) {
-    res.delaunay.tetrahedra.reserve(st.dt.number_of_cells());
-    res.delaunay.scaffold_points = st.scaffold.pos;
-    for (const auto& v : st.far_vertices) res.delaunay.far_points.push_back(vec(v->point()));
-  }
-  const auto restricted =
-      restricted_delaunay_triangles(st, params.retain_triangulation ? &res.delaunay.tetrahedra : nullptr);
-  SurfaceMesh& m = res.mesh;
-  // The samples are not needed after the clean-up: moved, not copied.
-  m.vertices = std::move(st.samples.pos);
-  m.normals = std::move(st.samples.normal);
-  m.local_length_scale = std::move(st.samples.rho);
-  m.vertex_shell = std::move(st.samples.shell);
-  m.shells = topology.shells;
-  m.triangles.reserve(restricted.size());
-  m.triangle_shell.reserve(restricted.size());
-  for (const auto& [key, flipped] : restricted) {
-    std::array<int, 3> t{key[0], key[1], key[2]};
-    if (flipped) std::swap(t[1], t[2]);
-    m.triangles.push_back(t);
-    m.triangle_shell.push_back(m.vertex_shell[t[0]]);
-  }
-  // The theory promises a closed mesh per shell; say so when this sampling did not deliver one.
-  std::vector<std::size_t> shell_triangles(n_shells, 0), shell_boundary(n_shells, 0);
-  {
-    std::vector<EdgeKey> edges;  // sorted, each edge's uses are a run
-    edges.reserve(3 * m.triangles.size());
-    for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-      ++shell_triangles[m.triangle_shell[t]];
-      for (int k = 0; k < 3; ++k) edges.push_back(edge_key(m.triangles[t][k], m.triangles[t][(k + 1) % 3]));
-    }
-    std::sort(edges.begin(), edges.end());
-    for (std::size_t i = 0, j = 0; i < edges.size(); i = j) {
-      while (j < edges.size() && edges[j] == edges[i]) ++j;
-      if (j - i != 2) ++shell_boundary[m.vertex_shell[edge_a(edges[i])]];
-    }
-  }
-  for (std::size_t i = 0; i < n_shells; ++i) {
-    if (shell_triangles[i] == 0)
-      res_warnings.push_back("shell " + std::to_string(i) + ": no triangles");
-    else if (shell_boundary[i] > 0)
-      res_warnings.push_back("shell " + std::to_string(i) + ": " + std::to_string(shell_boundary[i]) +
-                             " edges not shared by exactly two triangles (mesh not closed)");
-  }
-  st.stats.seconds_cleanup = seconds_since(t_clean);
-  res.stats = st.stats;
-  res.warnings = std::move(res_warnings);
+  MeshedSamples ms = mesh_serially(skin, topology, params, res);
+  assemble_mesh(ms, topology, res);
   return res;
 }
 

@@ -26,6 +26,8 @@ namespace skinmesh::surface::rub {
 
 namespace {
 
+constexpr double kGuaranteedClearance = 0.6;  // what the guarantee above needs
+
 // The scaffold points likely to keep their clearance: atom centres, then solvent lattice points.
 // Centre i lies at least D_i = max_j (r_j - |c_i c_j|) inside the body (r_j the sphere-patch
 // radii; the body holds every such ball), and the skin near it has rho about the patch radii of
@@ -104,17 +106,21 @@ std::vector<Point> scaffold_candidates(const SkinModel& skin, double clearance, 
 
 }  // namespace
 
-void insert_scaffold(State& st) {
-  double r_max = 0;
+ScaffoldPoints scaffold_points(const SkinModel& skin) {
   // The guarantee's clearance, not params.scaffold_clearance: a larger one is a stricter check only.
-  constexpr double guarantee = 0.6;
-  std::vector<Point> centres = scaffold_candidates(st.skin, guarantee, r_max);
+  ScaffoldPoints sc;
+  sc.points = scaffold_candidates(skin, kGuaranteedClearance, sc.r_max);
   // Spatially sorted (CGAL's Hilbert sort is deterministic) so each insertion starts next to the last.
-  CGAL::spatial_sort(centres.begin(), centres.end());
+  CGAL::spatial_sort(sc.points.begin(), sc.points.end());
+  return sc;
+}
+
+void insert_scaffold(State& st, const ScaffoldPoints& scaffold, const std::function<bool(const Vec3&)>& keep) {
   Scaffold& sc = st.scaffold;
-  sc.grid.reset(std::max(guarantee * r_max, 1e-3));
+  sc.grid.reset(std::max(kGuaranteedClearance * scaffold.r_max, 1e-3));
   DT::Cell_handle hint;
-  for (const Point& p : centres) {
+  for (const Point& p : scaffold.points) {
+    if (keep && !keep(vec(p))) continue;
     const std::size_t before = st.dt.number_of_vertices();
     const DT::Vertex_handle v = st.dt.insert(p, hint);
     hint = v->cell();

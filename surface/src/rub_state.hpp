@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdint>
 #include <deque>
+#include <functional>
+#include <string>
 #include <vector>
 
 #include <CGAL/Delaunay_triangulation_3.h>
@@ -16,6 +18,7 @@
 
 #include "skinmesh/grid/hash_grid.hpp"
 #include "skinmesh/surface/rub_mesher.hpp"
+#include "skinmesh/surface/topology.hpp"
 
 namespace skinmesh::surface::rub {
 
@@ -150,9 +153,15 @@ struct EdgeKeyHash {
 };
 // Edge lists by their lower sample id: four buckets per sample (it is the lower end of about three
 // candidate edges), so the lists of the samples near the front, inserted recently and numbered
-// closely, share cache lines instead of being scattered over the table.
+// closely, share cache lines instead of being scattered over the table. Runs of 64 ids share a
+// region, and the regions are scattered: where many consecutive samples are the lower end of
+// more than four edges (samples inserted in spatial order, not along a front), the overflow
+// cannot pile up into probe runs that no growth of the table would shorten.
 struct EdgeListHash {
-  std::size_t operator()(EdgeKey e) const noexcept { return static_cast<std::size_t>(((e >> 32) << 2) | (e & 3u)); }
+  std::size_t operator()(EdgeKey e) const noexcept {
+    const std::uint64_t a = e >> 32;
+    return static_cast<std::size_t>((mix64(a >> 6) << 8) | ((a & 63u) << 2) | (e & 3u));
+  }
 };
 
 // Unit normal of the plane of sample triangle p0 p1 p2 (ids sorted): the one formula for it, so
@@ -294,13 +303,71 @@ bool locate_new_point(State& st, EdgeKey ab, Vec3& v, CellId& v_cell);
 // the cells appends every finite cell to *tetrahedra, positively oriented (scaffold point k
 // numbered samples + k, far point k samples + scaffold + k): the retained triangulation; none
 // when tetrahedra is null.
-std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& st,
-                                                                   std::vector<std::array<int, 4>>* tetrahedra);
-// rub_scaffold.cpp: the atom centres inserted before any sample (they keep conflict regions
-// local); a sample that comes within params.scaffold_clearance rho of one throws ScaffoldConflict.
+// keep, when given, is asked first about each small facet's vertex ids (in any order): only the
+// facets it keeps are tested.
+std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(
+    const State& st, std::vector<std::array<int, 4>>* tetrahedra,
+    const std::function<bool(int, int, int)>& keep = {});
+// rub_scaffold.cpp: the atom centres and solvent points inserted before any sample (they keep
+// conflict regions local), spatially sorted; a sample that comes within
+// params.scaffold_clearance rho of one throws ScaffoldConflict.
 struct ScaffoldConflict {};
-void insert_scaffold(State& st);
+struct ScaffoldPoints {
+  std::vector<Point> points;
+  double r_max = 0;  // the largest sphere-patch radius: sets the clearance grid's cells
+};
+ScaffoldPoints scaffold_points(const SkinModel& skin);
+// Inserts the points of scaffold for which keep(point) holds (all when keep is empty).
+void insert_scaffold(State& st, const ScaffoldPoints& scaffold, const std::function<bool(const Vec3&)>& keep = {});
 void check_scaffold_clearance(const State& st, const Vec3& x, double rho);
+// rub_mesher.cpp: the steps of Algorithm 1 that every way of meshing shares.
+// The sample grid, the far points and (when given) the scaffold: an empty triangulation ready
+// for the first sample.
+void start_triangulation(State& st, const ScaffoldPoints* scaffold,
+                         const std::function<bool(const Vec3&)>& keep_scaffold = {});
+// Upper bound on insertions from the skin's area and gamma (RubParameters::max_insertions when set).
+std::size_t insertion_bound(const SkinModel& skin, const RubParameters& params);
+// The region in which the front may place samples: lo <= x[axis] < hi (everywhere by default).
+// A sample it would place outside that but inside [alarm_lo, alarm_hi) throws BlockOverflow.
+struct Window {
+  int axis = 0;
+  double lo = -HUGE_VAL, hi = HUGE_VAL;
+  double alarm_lo = 0, alarm_hi = 0;
+  bool contains(const Vec3& x) const { return x[axis] >= lo && x[axis] < hi; }
+  bool alarms(const Vec3& x) const { return x[axis] >= alarm_lo && x[axis] < alarm_hi; }
+};
+// A seed triangle at point seed (mixed cell c) of shell st.current_shell; false when its seed
+// lies in the union of gamma-balls already.
+bool seed_triangle(State& st, const Vec3& seed, CellId c);
+// Pops front edges and places a sample for each until the front is empty; a sample that would
+// fall outside the window is not placed. progress, when set, is called every 4096 insertions.
+void advance_front(State& st, std::size_t bound, const Window& window, const std::function<void()>& progress);
+// rub_blocks.cpp: the sampling and the restricted Delaunay triangles computed in slabs along
+// the skin's longest axis, meshed concurrently; used when choose_blocks finds more than one.
+struct Slab {
+  double lo = -HUGE_VAL, hi = HUGE_VAL;  // along the axis; the first and last slab are unbounded
+};
+struct BlockLayout {
+  int axis = 0;
+  double reach = 0;  // how far past its slab a second-phase block may place samples
+  double alarm = 0;  // a placement it would make between reach and this: BlockOverflow
+  double halo = 0;   // how much of its neighbours a second-phase block sees beyond its slab
+  double triangle_halo = 0;  // the same for the restricted Delaunay triangles of a slab
+  double min_width = 0;      // of a slab
+  std::vector<Slab> slabs;
+};
+// A second-phase block found skin left unsampled farther than reach from its slab.
+struct BlockOverflow {};
+BlockLayout choose_blocks(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params);
+struct MeshedSamples {
+  std::vector<Vec3> pos, normal;
+  std::vector<double> rho;
+  std::vector<int> shell;
+  std::vector<std::pair<TriKey, bool>> restricted;  // as restricted_delaunay_triangles gives them
+  std::vector<std::string> warnings;
+};
+MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
+                             const BlockLayout& layout, RubStats& stats);
 // rub_delaunay.cpp: insertion with a hint near the front edge; returns the new vertex.
 DT::Vertex_handle insert_sample(State& st, const Vec3& x, CellId cell, DT::Cell_handle hint);
 int add_sample(State& st, const Vec3& x, CellId cell);

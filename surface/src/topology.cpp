@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <set>
 
 #include <CGAL/Fixed_alpha_shape_3.h>
 #include <CGAL/Fixed_alpha_shape_cell_base_3.h>
@@ -150,6 +151,27 @@ Vec3 clip_to_box(const Vec3& p, const Vec3& target, const std::array<Vec3, 2>& b
   return t0 > 0.0 ? Vec3(p + std::min(t0, 1.0) * d) : p;
 }
 
+// The balls' bounding box grown by 1 A: probes start on it or inside.
+std::array<Vec3, 2> probe_box(const SkinModel& skin) {
+  auto box = skin.bounding_box();
+  box[0] -= Vec3::Constant(1.0);
+  box[1] += Vec3::Constant(1.0);
+  return box;
+}
+
+// Where the segment from outside (a point outside the body) to the centre of ball first meets
+// the skin, with its mixed cell; false when it does not. box: probe_box(skin).
+bool first_crossing(const SkinModel& skin, const std::array<Vec3, 2>& box, const Vec3& outside, int ball, Vec3& x,
+                    CellId& cell) {
+  const Vec3 target = skin.ball_center(static_cast<std::size_t>(ball));
+  const Vec3 p = clip_to_box(outside, target, box);
+  const auto roots = skin.segment_intersections(p, target);
+  if (roots.empty()) return false;
+  x = p + roots.front() * (target - p);
+  cell = skin.locate(x);
+  return true;
+}
+
 }  // namespace
 
 SkinTopology compute_topology(const SkinModel& skin) {
@@ -291,15 +313,17 @@ SkinTopology compute_topology(const SkinModel& skin) {
 
   // One shell per adjacent (complement, body) pair; its seed is where a probe segment from the
   // complement side first meets the skin, kept when that point lies on the body component asked.
-  auto box = skin.bounding_box();
-  box[0] -= Vec3::Constant(1.0);
-  box[1] += Vec3::Constant(1.0);
+  const auto box = probe_box(skin);
   std::map<std::pair<int, int>, std::vector<std::size_t>> pairs;
+  std::set<std::pair<int, int>> kept;  // (ball, complement) pairs with a probe in topo.probes
   for (std::size_t i = 0; i < probes.size(); ++i) {
     if (!is_vertex[probes[i].ball]) continue;
     auto& list = pairs[{probe_complement[i], ball_comp[probes[i].ball]}];
     if (list.size() < 32) list.push_back(i);
+    if (kept.insert({probes[i].ball, probe_complement[i]}).second)
+      topo.probes.push_back({probes[i].outside, probes[i].ball, probe_complement[i]});
   }
+  topo.ball_component = ball_comp;
   for (const auto& [key, list] : pairs) {
     Shell sh;
     sh.complement_component = key.first;
@@ -307,12 +331,9 @@ SkinTopology compute_topology(const SkinModel& skin) {
     sh.cavity = key.first != 0;
     // Prefer a crossing certified to lie on this body component; else the first crossing found.
     for (std::size_t i : list) {
-      const Vec3& target = m.centers[probes[i].ball];
-      const Vec3 p = clip_to_box(probes[i].outside, target, box);
-      const auto roots = skin.segment_intersections(p, target);
-      if (roots.empty()) continue;
-      const Vec3 x = p + roots.front() * (target - p);
-      const CellId c = skin.locate(x);
+      Vec3 x;
+      CellId c;
+      if (!first_crossing(skin, box, probes[i].outside, probes[i].ball, x, c)) continue;
       const bool certified = surface_point_component(skin, x, c, ball_comp) == key.second;
       if (sh.seed_cell < 0 || certified) {
         sh.seed = x;
@@ -323,6 +344,28 @@ SkinTopology compute_topology(const SkinModel& skin) {
     topo.shells.push_back(sh);
   }
   return topo;
+}
+
+std::vector<ShellPoint> shell_points(const SkinModel& skin, const SkinTopology& topology, int axis, double lo,
+                                     double hi) {
+  std::map<std::pair<int, int>, int> shell_of;  // (complement, body component) -> shell
+  for (std::size_t i = 0; i < topology.shells.size(); ++i)
+    shell_of[{topology.shells[i].complement_component, topology.shells[i].body_component}] = static_cast<int>(i);
+  const auto box = probe_box(skin);
+  std::vector<ShellPoint> out;
+  for (const SurfaceProbe& probe : topology.probes) {
+    const double t = skin.ball_center(static_cast<std::size_t>(probe.ball))[axis];
+    if (!(t >= lo && t < hi)) continue;
+    ShellPoint sp;
+    if (!first_crossing(skin, box, probe.outside, probe.ball, sp.point, sp.cell)) continue;
+    // The crossing bounds the probe's complement component and the body component it lies on.
+    const int body = surface_point_component(skin, sp.point, sp.cell, topology.ball_component);
+    const auto it = shell_of.find({probe.complement, body});
+    if (it == shell_of.end()) continue;
+    sp.shell = it->second;
+    out.push_back(sp);
+  }
+  return out;
 }
 
 }  // namespace skinmesh::surface

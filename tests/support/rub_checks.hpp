@@ -118,6 +118,9 @@ Meshed mesh_atoms(const Atoms& atoms, const SkinParameters& sp, const RubParamet
 // The mesher warns about shells it could not seed or close; a good input gives none.
 void expect_no_warnings(const Meshed& m, const std::string& name);
 
+// The two results are bit for bit the same mesh (and retained triangulation).
+void expect_same_mesh(const RubResult& a, const RubResult& b, const std::string& what);
+
 // One row of figures on stdout, for the reports.
 void print_row(const std::string& name, std::size_t atoms, const Meshed& m, const Summary& s);
 

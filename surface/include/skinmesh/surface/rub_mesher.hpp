@@ -34,9 +34,19 @@ struct RubParameters {
   // (16 bytes a cell, held beside the triangulation itself during the clean-up); a surface
   // alone does not need it.
   bool retain_triangulation = true;
+  // Meshing in blocks (slabs along the skin's longest axis, meshed concurrently, each in its own
+  // triangulation; rub_blocks.cpp): the width of a slab in Angstrom, at least min_block_width.
+  // 0 picks it from the skin: one block (the whole skin in one triangulation, as the paper has
+  // it) below about 150,000 samples, else slabs of similar sample counts. < 0 never splits,
+  // and neither does retain_triangulation (the volume stage starts from one triangulation).
+  // The mesh depends on the blocks, never on the thread count.
+  double block_width = 0;
+  // Threads for meshing in blocks; 0 uses every core.
+  int threads = 0;
   // Upper bound on sample insertions; 0 derives one from the skin's area and gamma.
   std::size_t max_insertions = 0;
-  // Called now and then with (samples so far, shells done, shells in all); may be empty.
+  // Called now and then with (samples so far, parts done, parts in all), parts being the shells,
+  // or the blocks when meshing in blocks (then from one thread at a time); may be empty.
   std::function<void(std::size_t, std::size_t, std::size_t)> progress;
 };
 
@@ -77,7 +87,10 @@ struct RubStats {
   std::size_t scaffold_points = 0;   // atom centres and solvent points in the triangulation
   bool scaffold_dropped = false;     // a sample came within scaffold_clearance rho of one: meshed again without
   double seconds_topology = 0, seconds_meshing = 0, seconds_cleanup = 0;
-  double seconds_delaunay = 0;       // part of meshing spent in Delaunay insertion
+  double seconds_delaunay = 0;       // part of meshing spent in Delaunay insertion (summed over threads)
+  std::size_t blocks = 1;            // slabs meshed in their own triangulations
+  std::size_t halo_insertions = 0;   // neighbours' samples inserted by second-phase blocks
+  std::size_t peak_block_cells = 0;  // cells of the largest block's triangulation
 };
 
 struct RubResult {
@@ -87,7 +100,12 @@ struct RubResult {
   std::vector<std::string> warnings;  // e.g. a shell that could not be seeded
 };
 
-// Meshes every shell of the skin. Throws std::runtime_error when the insertion bound is hit.
+// The least RubParameters::block_width the skin allows (Angstrom): twice how far a slab's
+// second-phase block may place samples past it, plus the skin's largest local length scale.
+double min_block_width(const SkinModel& skin);
+
+// Meshes every shell of the skin. Throws std::runtime_error when the insertion bound is hit, and
+// std::invalid_argument for a block_width below min_block_width.
 RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params = {});
 
 }  // namespace skinmesh::surface

@@ -1,0 +1,152 @@
+// Tests of meshing in blocks (RubParameters::block_width, rub_blocks.cpp): slabs sampled in
+// their own triangulations, concurrently, and stitched at their seams. At the narrowest slabs
+// the skin allows (the most seams), the mesh must pass every check the one-triangulation mesh
+// passes (closed, manifold, oriented, one component per shell with the skin's Euler
+// characteristic, no self-intersection, every gamma-ball empty, every triangle restricted
+// Delaunay, the angle bound), have the same shells, and be the same for any thread count.
+// The probe-0 case (64 shells, about 600,000 triangles) takes about a minute.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "skinmesh/grid/hash_grid.hpp"
+#include "support/rub_checks.hpp"
+
+using namespace skinmesh::test;
+using skinmesh::surface::compute_topology;
+using skinmesh::surface::min_block_width;
+using skinmesh::surface::rub_mesh;
+using skinmesh::surface::shell_points;
+
+namespace {
+
+// Slabs as narrow as the skin allows, surface only (blocks are not used when the triangulation
+// is retained for the volume stage).
+RubParameters narrowest_blocks(const SkinModel& skin, int threads) {
+  RubParameters rp;
+  rp.retain_triangulation = false;
+  rp.block_width = min_block_width(skin);
+  rp.threads = threads;
+  return rp;
+}
+
+// Meshes the molecule in blocks and serially; checks the blocked mesh fully and holds its
+// shells and topology against the serial one's.
+void check_blocked_against_serial(const std::string& file, double probe, std::size_t min_blocks) {
+  SCOPED_TRACE(file + " probe " + std::to_string(probe));
+  const Atoms atoms = load_molecule(file);
+  const SkinParameters sp{probe, kShrink};
+  const SkinModel skin(atoms.centers, atoms.radii, sp);
+  const SkinTopology topo = compute_topology(skin);
+  const RubParameters rp = narrowest_blocks(skin, 2);
+  Meshed blocked{SkinModel(atoms.centers, atoms.radii, sp), topo, rub_mesh(skin, topo, rp)};
+  ASSERT_GE(blocked.result.stats.blocks, min_blocks) << "the skin was not cut into blocks";
+  EXPECT_GT(blocked.result.stats.halo_insertions, 0u);
+  expect_no_warnings(blocked, file);  // a fallback to one triangulation would warn
+  CheckOptions opt;
+  opt.full_restricted_delaunay = blocked.result.mesh.vertices.size() <= 20000;
+  const Summary s = check_mesh(blocked.skin, blocked.topo, blocked.result.mesh, rp, file + " in blocks", opt);
+
+  RubParameters serial_params;
+  serial_params.retain_triangulation = false;
+  serial_params.block_width = -1;
+  const RubResult serial = rub_mesh(skin, topo, serial_params);
+  EXPECT_EQ(serial.stats.blocks, 1u);
+  EXPECT_EQ(s.shells_with_triangles, topo.shells.size());
+  Meshed serial_meshed{SkinModel(atoms.centers, atoms.radii, sp), topo, serial};
+  const Summary ss = check_mesh(serial_meshed.skin, serial_meshed.topo, serial.mesh, serial_params, file + " serial",
+                                CheckOptions{false, false});
+  EXPECT_EQ(s.shells_with_triangles, ss.shells_with_triangles);
+  EXPECT_EQ(s.analysis.euler(), ss.analysis.euler());
+  EXPECT_EQ(s.analysis.components.size(), ss.analysis.components.size());
+  // The same sampling density: the sample counts differ only at the seams.
+  const double ratio = static_cast<double>(blocked.result.mesh.vertices.size()) / serial.mesh.vertices.size();
+  EXPECT_NEAR(ratio, 1.0, 0.01) << blocked.result.mesh.vertices.size() << " vertices in blocks, "
+                                << serial.mesh.vertices.size() << " serially";
+  print_row(file + " blocks", atoms.centers.size(), blocked, s);
+}
+
+}  // namespace
+
+TEST(RubBlocks, PeptideAtTheNarrowestSlabs) { check_blocked_against_serial("pept.pdb", 1.4, 2); }
+
+TEST(RubBlocks, LysozymeAtTheNarrowestSlabs) { check_blocked_against_serial("2lzt.pqr", 1.4, 3); }
+
+// 64 shells, 63 of them voids; the narrow slabs cut many voids in two.
+TEST(RubBlocks, LysozymeProbe0EveryVoidAcrossTheSeams) { check_blocked_against_serial("2lzt.pqr", 0.0, 4); }
+
+// The blocks' result depends on the slabs alone: one thread and two give the same bits.
+TEST(RubBlocks, SameMeshForOneAndTwoThreads) {
+  const Atoms atoms = load_molecule("2lzt.pqr");
+  const SkinModel skin(atoms.centers, atoms.radii, default_skin());
+  const SkinTopology topo = compute_topology(skin);
+  const RubResult one = rub_mesh(skin, topo, narrowest_blocks(skin, 1));
+  const RubResult two = rub_mesh(skin, topo, narrowest_blocks(skin, 2));
+  ASSERT_GT(one.stats.blocks, 1u);
+  expect_same_mesh(one, two, "1 and 2 threads");
+  expect_same_mesh(two, rub_mesh(skin, topo, narrowest_blocks(skin, 2)), "2 threads twice");
+}
+
+TEST(RubBlocks, WidthBelowTheSkinsLeastIsRefused) {
+  const Atoms atoms = load_molecule("pept.pdb");
+  const SkinModel skin(atoms.centers, atoms.radii, default_skin());
+  const SkinTopology topo = compute_topology(skin);
+  RubParameters rp = narrowest_blocks(skin, 1);
+  rp.block_width *= 0.99;
+  EXPECT_THROW(rub_mesh(skin, topo, rp), std::invalid_argument);
+}
+
+// The volume stage starts from one triangulation: with it retained, no blocks.
+TEST(RubBlocks, RetainedTriangulationMeansOneBlock) {
+  const Atoms atoms = load_molecule("pept.pdb");
+  const SkinModel skin(atoms.centers, atoms.radii, default_skin());
+  const SkinTopology topo = compute_topology(skin);
+  RubParameters rp = narrowest_blocks(skin, 2);
+  rp.retain_triangulation = true;
+  const RubResult r = rub_mesh(skin, topo, rp);
+  EXPECT_EQ(r.stats.blocks, 1u);
+  EXPECT_FALSE(r.delaunay.tetrahedra.empty());
+}
+
+// The seeds of the blocks: points on the skin, each on the shell it names, every shell reached.
+TEST(RubBlocks, ShellPointsLieOnTheirShells) {
+  const Atoms atoms = load_molecule("2lzt.pqr");
+  const SkinModel skin(atoms.centers, atoms.radii, SkinParameters{0.0, kShrink});
+  const SkinTopology topo = compute_topology(skin);
+  const auto points = shell_points(skin, topo, 0, -HUGE_VAL, HUGE_VAL);
+  ASSERT_FALSE(points.empty());
+  std::set<int> shells;
+  for (const auto& sp : points) {
+    ASSERT_GE(sp.shell, 0);
+    shells.insert(sp.shell);
+    // On the skin: |f| is about rounding (f is in A^2, of the order of the squared radii).
+    EXPECT_LT(std::abs(skin.value(sp.point, sp.cell)), 1e-8);
+  }
+  EXPECT_EQ(shells.size(), topo.shells.size());
+  // On the shell named: the serial mesh's nearest vertex to each point belongs to it.
+  RubParameters rp;
+  rp.retain_triangulation = false;
+  const RubResult r = rub_mesh(skin, topo, rp);
+  skinmesh::grid::HashGrid grid(1.0);
+  for (std::size_t i = 0; i < r.mesh.vertices.size(); ++i) grid.insert(static_cast<int>(i), r.mesh.vertices[i]);
+  std::size_t checked = 0;
+  for (std::size_t k = 0; k < points.size(); k += 7) {
+    int nearest = -1;
+    double best = HUGE_VAL;
+    grid.visit(points[k].point, 1.0, [&](int v) {
+      const double d = (r.mesh.vertices[v] - points[k].point).squaredNorm();
+      if (d < best) {
+        best = d;
+        nearest = v;
+      }
+      return false;
+    });
+    if (nearest < 0) continue;
+    EXPECT_EQ(r.mesh.vertex_shell[nearest], points[k].shell) << "shell point " << k;
+    ++checked;
+  }
+  EXPECT_GT(checked, points.size() / 14);
+}
