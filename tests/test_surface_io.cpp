@@ -521,3 +521,153 @@ TEST(SurfaceMeshIo, EmptyMesh) {
   EXPECT_TRUE(read_stl(dir / "empty.stl").empty());
   EXPECT_EQ(read_vtp(dir / "empty.vtp")->GetNumberOfPoints(), 0);
 }
+
+// --- writing from a view ---
+
+namespace {
+
+// FNV-1a (64 bit) of a file's bytes: a fingerprint to hold files against.
+std::uint64_t fingerprint(const fs::path& path) {
+  std::uint64_t hash = 14695981039346656037ull;
+  for (const char c : read_bytes(path)) {
+    hash ^= static_cast<unsigned char>(c);
+    hash *= 1099511628211ull;
+  }
+  return hash;
+}
+
+// The mesh's arrays copied into flat runs of numbers, and a view of them: what a caller with
+// its own mesh type (the CLI's SurfaceMesh) hands the writers.
+struct FlatMesh {
+  std::vector<double> xyz, normals, local_length_scale;
+  std::vector<int> triangles, shell;
+  io::TriangleMeshView view() const {
+    io::TriangleMeshView v;
+    v.vertex_count = xyz.size() / 3;
+    v.xyz = xyz.data();
+    v.triangle_count = triangles.size() / 3;
+    v.triangles = triangles.data();
+    v.normals = normals.empty() ? nullptr : normals.data();
+    v.local_length_scale = local_length_scale.empty() ? nullptr : local_length_scale.data();
+    v.shell = shell.empty() ? nullptr : shell.data();
+    return v;
+  }
+};
+
+FlatMesh flat(const io::TriangleMeshData& m) {
+  FlatMesh f;
+  for (const Point& p : m.vertices) f.xyz.insert(f.xyz.end(), p.begin(), p.end());
+  for (const Point& n : m.normals) f.normals.insert(f.normals.end(), n.begin(), n.end());
+  f.local_length_scale = m.local_length_scale;
+  for (const Triangle& t : m.triangles) f.triangles.insert(f.triangles.end(), t.begin(), t.end());
+  f.shell = m.shell;
+  return f;
+}
+
+// The files the writers gave before they read views (commit 8f8e616, which copied the mesh
+// first): the octahedron with and without its optional arrays. The .vtp's depend on zlib's
+// deflate output at the default level, which zlib 1.2 has kept unchanged.
+struct KnownFile {
+  const char* extension;
+  bool optional_arrays;
+  std::uint64_t fingerprint;
+};
+constexpr KnownFile kKnownFiles[] = {
+    {".off", true, 0xa0db99a25f4a41c4ull},  {".ply", true, 0x5d232e643052fef4ull},
+    {".stl", true, 0xf4dfc1b0eb34d8a0ull},  {".obj", true, 0xfe565558d9f5222bull},
+    {".vtp", true, 0x9de310109d7f57a5ull},  {".off", false, 0xa0db99a25f4a41c4ull},
+    {".ply", false, 0xbb8c218d46cb2d01ull}, {".stl", false, 0xf4dfc1b0eb34d8a0ull},
+    {".obj", false, 0x2f0afeb52e20f66aull}, {".vtp", false, 0xc24745872e7ff18eull},
+};
+
+}  // namespace
+
+TEST(SurfaceMeshView, WritersGiveTheFilesTheCopyingWritersGave) {
+  const fs::path dir = test_dir();
+  for (const KnownFile& known : kKnownFiles) {
+    const io::TriangleMeshData mesh = known.optional_arrays ? octahedron() : without_optional_arrays(octahedron());
+    const FlatMesh arrays = flat(mesh);
+    const std::string name = std::string(known.optional_arrays ? "full" : "bare") + known.extension;
+    io::write_surface_mesh((dir / ("data_" + name)).string(), mesh);
+    io::write_surface_mesh((dir / ("view_" + name)).string(), arrays.view());
+    EXPECT_EQ(fingerprint(dir / ("data_" + name)), known.fingerprint) << name;
+    EXPECT_EQ(read_bytes(dir / ("view_" + name)), read_bytes(dir / ("data_" + name))) << name;
+  }
+}
+
+TEST(SurfaceMeshView, MalformedViewIsRejectedBeforeWriting) {
+  const fs::path dir = test_dir();
+  FlatMesh bad_index = flat(octahedron());
+  bad_index.triangles[5] = -1;
+  io::TriangleMeshView no_vertices = flat(octahedron()).view();
+  no_vertices.xyz = nullptr;
+  io::TriangleMeshView no_triangles = flat(octahedron()).view();
+  no_triangles.triangles = nullptr;
+  for (const std::string& extension : io::surface_mesh_extensions()) {
+    const std::string path = (dir / ("bad" + extension)).string();
+    EXPECT_THROW(io::write_surface_mesh(path, bad_index.view()), std::invalid_argument) << extension;
+    EXPECT_THROW(io::write_surface_mesh(path, no_vertices), std::invalid_argument) << extension;
+    EXPECT_THROW(io::write_surface_mesh(path, no_triangles), std::invalid_argument) << extension;
+  }
+  EXPECT_TRUE(folder_entries(dir).empty());
+}
+
+namespace {
+
+// A torus grid of nu x nv vertices (2 nu nv triangles), with every optional array: large enough
+// that each .vtp array spans several of the writer's 32 KiB blocks, with a partial last one.
+FlatMesh torus(int nu, int nv) {
+  FlatMesh m;
+  const double pi = std::acos(-1.0);
+  for (int i = 0; i < nu; ++i) {
+    for (int j = 0; j < nv; ++j) {
+      const double a = 2 * pi * i / nu, b = 2 * pi * j / nv;
+      const Point n{std::cos(a) * std::cos(b), std::sin(a) * std::cos(b), std::sin(b)};
+      m.normals.insert(m.normals.end(), n.begin(), n.end());
+      m.xyz.insert(m.xyz.end(), {(30 + 10 * std::cos(b)) * std::cos(a), (30 + 10 * std::cos(b)) * std::sin(a),
+                                 10 * std::sin(b)});
+      m.local_length_scale.push_back(0.5 + 0.3 * std::sin(3 * a + b));
+    }
+  }
+  const auto id = [nu, nv](int i, int j) { return (i % nu) * nv + j % nv; };
+  for (int i = 0; i < nu; ++i) {
+    for (int j = 0; j < nv; ++j) {
+      m.triangles.insert(m.triangles.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.triangles.insert(m.triangles.end(), {id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+      m.shell.insert(m.shell.end(), {i % 3, i % 3});
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST(SurfaceMeshView, VtpOfManyBlocksReadsBack) {
+  const fs::path path = test_dir() / "torus.vtp";
+  const FlatMesh mesh = torus(97, 53);  // 5141 vertices: 123 kB of points, 4 blocks
+  const io::TriangleMeshView view = mesh.view();
+  io::write_vtp(path.string(), view);
+  const vtkSmartPointer<vtkPolyData> poly = read_vtp(path);
+  ASSERT_EQ(poly->GetNumberOfPoints(), static_cast<vtkIdType>(view.vertex_count));
+  ASSERT_EQ(poly->GetNumberOfPolys(), static_cast<vtkIdType>(view.triangle_count));
+  vtkDataArray* normal = poly->GetPointData()->GetArray("normal");
+  vtkDataArray* scale = poly->GetPointData()->GetArray("local_length_scale");
+  vtkDataArray* shell = poly->GetCellData()->GetArray("shell");
+  ASSERT_TRUE(normal && scale && shell);
+  for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) {
+    Point p;
+    poly->GetPoint(i, p.data());
+    for (int d = 0; d < 3; ++d) {
+      ASSERT_EQ(p[d], mesh.xyz[3 * i + d]) << "vertex " << i;
+      ASSERT_EQ(normal->GetComponent(i, d), mesh.normals[3 * i + d]) << "vertex " << i;
+    }
+    ASSERT_EQ(scale->GetTuple1(i), mesh.local_length_scale[i]) << "vertex " << i;
+  }
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType t = 0; t < poly->GetNumberOfPolys(); ++t) {
+    poly->GetCellPoints(t, ids);
+    ASSERT_EQ(ids->GetNumberOfIds(), 3);
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(ids->GetId(k), mesh.triangles[3 * t + k]) << "triangle " << t;
+    ASSERT_EQ(shell->GetTuple1(t), mesh.shell[t]) << "triangle " << t;
+  }
+}

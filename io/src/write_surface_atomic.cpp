@@ -285,7 +285,7 @@ void put_number(std::ostream& out, double value) {
   out.write(text, result.ptr - text);
 }
 
-void put_point(std::ostream& out, const std::array<double, 3>& p) {
+void put_point(std::ostream& out, const double* p) {
   put_number(out, p[0]);
   out << ' ';
   put_number(out, p[1]);

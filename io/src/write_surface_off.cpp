@@ -10,18 +10,21 @@ namespace skinmesh::io {
 
 namespace {
 
-void put_off(std::ostream& out, const TriangleMeshData& mesh) {
-  out << "OFF\n" << mesh.vertices.size() << ' ' << mesh.triangles.size() << " 0\n";
-  for (const auto& p : mesh.vertices) {
-    detail::put_point(out, p);
+void put_off(std::ostream& out, const TriangleMeshView& mesh) {
+  out << "OFF\n" << mesh.vertex_count << ' ' << mesh.triangle_count << " 0\n";
+  for (std::size_t i = 0; i < mesh.vertex_count; ++i) {
+    detail::put_point(out, mesh.xyz + 3 * i);
     out << '\n';
   }
-  for (const auto& t : mesh.triangles) out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
+  for (std::size_t t = 0; t < mesh.triangle_count; ++t) {
+    const int* v = mesh.triangles + 3 * t;
+    out << "3 " << v[0] << ' ' << v[1] << ' ' << v[2] << '\n';
+  }
 }
 
 }  // namespace
 
-void write_off(const std::string& path, const TriangleMeshData& mesh) {
+void write_off(const std::string& path, const TriangleMeshView& mesh) {
   check_triangle_mesh(mesh);
   detail::write_stream_atomically(path, [&mesh](std::ostream& out) { put_off(out, mesh); });
 }

@@ -26,12 +26,13 @@ void write_streams_atomically(const std::vector<std::pair<std::string, std::func
 // The shortest decimal text that reads back as the same double, so text formats lose nothing.
 void put_number(std::ostream& out, double value);
 
-// The three coordinates of p as put_number writes them, separated by single spaces.
-void put_point(std::ostream& out, const std::array<double, 3>& p);
+// The three coordinates p[0..2] as put_number writes them, separated by single spaces.
+void put_point(std::ostream& out, const double* p);
+inline void put_point(std::ostream& out, const std::array<double, 3>& p) { put_point(out, p.data()); }
 
-// Writes value's bytes least significant first, whatever the host's byte order.
+// Stores value's bytes at out, least significant first, whatever the host's byte order.
 template <class T>
-void put_little_endian(std::ostream& out, T value) {
+void store_little_endian(T value, unsigned char* out) {
   static_assert(std::is_arithmetic_v<T>, "numbers only");
   using Bits = std::conditional_t<
       sizeof(T) == 1, std::uint8_t,
@@ -40,11 +41,36 @@ void put_little_endian(std::ostream& out, T value) {
   static_assert(sizeof(Bits) == sizeof(T), "unsupported size");
   Bits bits = 0;
   std::memcpy(&bits, &value, sizeof bits);
-  char bytes[sizeof(T)];
   for (std::size_t i = 0; i < sizeof(T); ++i) {
-    bytes[i] = static_cast<char>(static_cast<std::uint64_t>(bits) >> (8 * i) & 0xFFu);
+    out[i] = static_cast<unsigned char>(static_cast<std::uint64_t>(bits) >> (8 * i) & 0xFFu);
   }
-  out.write(bytes, sizeof bytes);
 }
+
+// Little-endian values gathered in a buffer and handed to the stream 64 KiB at a time: one
+// ostream::write per 4-byte value took a third of the time of writing a 10^7-triangle PLY.
+// flush() must be called at the end; the destructor does not (it could not report a failure).
+class BinaryWriter {
+ public:
+  explicit BinaryWriter(std::ostream& out) : out_(out) {}
+  template <class T>
+  void put(T value) {
+    if (used_ + sizeof(T) > sizeof buffer_) flush();
+    store_little_endian(value, buffer_ + used_);
+    used_ += sizeof(T);
+  }
+  void put_bytes(const char* data, std::size_t size) {
+    flush();
+    out_.write(data, static_cast<std::streamsize>(size));
+  }
+  void flush() {
+    out_.write(reinterpret_cast<const char*>(buffer_), static_cast<std::streamsize>(used_));
+    used_ = 0;
+  }
+
+ private:
+  std::ostream& out_;
+  unsigned char buffer_[65536];
+  std::size_t used_ = 0;
+};
 
 }  // namespace skinmesh::io::detail

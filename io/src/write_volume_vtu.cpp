@@ -27,7 +27,7 @@ constexpr std::uint8_t kVtkQuadraticTetra = 24;     // VTK_QUADRATIC_TETRA
 std::vector<VtkArray> tet_cells(const TetMeshData& mesh) {
   std::vector<VtkArray> cells = mesh.order == 2 ? vtk_cell_arrays(mesh.tets10) : vtk_cell_arrays(mesh.tets);
   const std::uint8_t type = mesh.order == 2 ? kVtkQuadraticTetra : kVtkTetra;
-  cells.push_back(vtk_uint8_array("types", std::vector<std::uint8_t>(mesh.tets.size(), type)));
+  cells.push_back(vtk_constant_array("types", mesh.tets.size(), type));
   return cells;
 }
 
@@ -35,7 +35,7 @@ std::vector<VtkArray> triangle_cells(const TetMeshData& mesh) {
   std::vector<VtkArray> cells =
       mesh.order == 2 ? vtk_cell_arrays(mesh.triangles6) : vtk_cell_arrays(mesh.triangles);
   const std::uint8_t type = mesh.order == 2 ? kVtkQuadraticTriangle : kVtkTriangle;
-  cells.push_back(vtk_uint8_array("types", std::vector<std::uint8_t>(mesh.triangles.size(), type)));
+  cells.push_back(vtk_constant_array("types", mesh.triangles.size(), type));
   return cells;
 }
 

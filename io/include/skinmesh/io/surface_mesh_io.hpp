@@ -5,12 +5,29 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace skinmesh::io {
+
+// A triangle mesh held by the caller, seen through plain pointers, so the writers read it where
+// it lies: a mesh of 10^7 triangles is never copied to be written. xyz holds x y z per vertex,
+// triangles three vertex indices per triangle (counter-clockwise seen from outside). The
+// optional arrays are null or hold one entry per vertex (normals: three doubles, unit length;
+// local_length_scale, Angstrom) or per triangle (shell index). The arrays must outlive the
+// writing; the view owns nothing.
+struct TriangleMeshView {
+  std::size_t vertex_count = 0;
+  const double* xyz = nullptr;  // Angstrom
+  std::size_t triangle_count = 0;
+  const int* triangles = nullptr;
+  const double* normals = nullptr;
+  const double* local_length_scale = nullptr;
+  const int* shell = nullptr;
+};
 
 // A triangle mesh as plain arrays. The optional arrays are either empty or have one entry per
 // vertex (normals, local_length_scale) or per triangle (shell).
@@ -20,6 +37,11 @@ struct TriangleMeshData {
   std::vector<std::array<double, 3>> normals;   // unit normal per vertex
   std::vector<double> local_length_scale;       // per vertex, Angstrom
   std::vector<int> shell;                       // shell index per triangle
+
+  // The same mesh as a view (empty optional arrays become null). Throws std::invalid_argument
+  // when an optional array has neither 0 entries nor one per vertex or triangle: a view could
+  // not tell how long it is.
+  TriangleMeshView view() const;
 };
 
 // A file could not be written. what() reads "cannot write PATH: reason".
@@ -48,16 +70,27 @@ bool is_surface_mesh_path(const std::string& path);
 // Throws std::invalid_argument for an unknown extension (listing the supported ones) or a
 // malformed mesh (index out of range, optional array of the wrong size), OutputError when the
 // file cannot be written; then no file is left behind and an existing file is untouched.
+// The binary formats are written as they are produced, with no copy of the mesh: the .vtp
+// holds at most one array's compressed bytes in memory.
+void write_surface_mesh(const std::string& path, const TriangleMeshView& mesh);
 void write_surface_mesh(const std::string& path, const TriangleMeshData& mesh);
 
 // The single-format writers behind write_surface_mesh; they ignore the extension.
+void write_off(const std::string& path, const TriangleMeshView& mesh);
+void write_ply(const std::string& path, const TriangleMeshView& mesh);
+void write_stl(const std::string& path, const TriangleMeshView& mesh);
+void write_obj(const std::string& path, const TriangleMeshView& mesh);
+void write_vtp(const std::string& path, const TriangleMeshView& mesh);
 void write_off(const std::string& path, const TriangleMeshData& mesh);
 void write_ply(const std::string& path, const TriangleMeshData& mesh);
 void write_stl(const std::string& path, const TriangleMeshData& mesh);
 void write_obj(const std::string& path, const TriangleMeshData& mesh);
 void write_vtp(const std::string& path, const TriangleMeshData& mesh);
 
-// Throws std::invalid_argument naming the first problem when the mesh is malformed.
+// Throws std::invalid_argument naming the first problem when the mesh is malformed (a vertex
+// index out of range, a missing vertex or triangle array; for TriangleMeshData also an optional
+// array of the wrong size).
+void check_triangle_mesh(const TriangleMeshView& mesh);
 void check_triangle_mesh(const TriangleMeshData& mesh);
 
 // Calls write(temp_path) with a fresh name in path's folder, then renames the result to path.
