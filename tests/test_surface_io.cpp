@@ -1,6 +1,7 @@
 // Tests of the surface mesh writers (skinmesh_io): an octahedron written in every format and read
 // back (small readers here for OFF, OBJ, PLY and STL; VTK's own reader for VTP), and the atomic
-// output: failed writes leave nothing behind and never touch an existing file.
+// output: failed writes leave nothing behind and never touch an existing file. Writing from a
+// view gives the files of before; a partitioned .pvtp reads back whole through VTK's reader.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -13,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -28,6 +30,7 @@
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
 #include <vtkType.h>
+#include <vtkXMLPPolyDataReader.h>
 #include <vtkXMLPolyDataReader.h>
 
 #include "skinmesh/io/surface_mesh_io.hpp"
@@ -670,4 +673,166 @@ TEST(SurfaceMeshView, VtpOfManyBlocksReadsBack) {
     for (int k = 0; k < 3; ++k) ASSERT_EQ(ids->GetId(k), mesh.triangles[3 * t + k]) << "triangle " << t;
     ASSERT_EQ(shell->GetTuple1(t), mesh.shell[t]) << "triangle " << t;
   }
+}
+
+// --- partitioned .pvtp ---
+
+namespace {
+
+using Triple = std::array<vtkIdType, 3>;
+
+// Scattered piece ids, so pieces are not runs of consecutive triangles.
+std::vector<int> scattered_pieces(std::size_t triangles, int pieces) {
+  std::vector<int> piece(triangles);
+  for (std::size_t t = 0; t < triangles; ++t) piece[t] = static_cast<int>((t * 13 + t / 5) % pieces);
+  return piece;
+}
+
+// The triangle index of each triangle's vertex triple (the torus has no two alike).
+std::map<Triple, std::size_t> triangle_of_triple(const FlatMesh& mesh) {
+  std::map<Triple, std::size_t> index;
+  for (std::size_t t = 0; t < mesh.triangles.size() / 3; ++t)
+    index[{mesh.triangles[3 * t], mesh.triangles[3 * t + 1], mesh.triangles[3 * t + 2]}] = t;
+  return index;
+}
+
+vtkSmartPointer<vtkPolyData> read_pvtp(const fs::path& path) {
+  vtkNew<vtkXMLPPolyDataReader> reader;
+  reader->SetFileName(path.string().c_str());
+  reader->Update();
+  EXPECT_EQ(reader->GetErrorCode(), 0u);
+  return reader->GetOutput();
+}
+
+vtkDataArray* array_of(vtkFieldData* data, const char* name) {
+  vtkDataArray* array = data->GetArray(name);
+  EXPECT_NE(array, nullptr) << name;
+  return array;
+}
+
+// Every triangle of the mesh exactly once in the union of the pieces, in its own orientation,
+// with its shell and piece; every point at its global vertex's place with its data.
+void expect_union_is_the_mesh(vtkPolyData* poly, const FlatMesh& mesh, const std::vector<int>& piece_of_triangle) {
+  const std::size_t triangles = mesh.triangles.size() / 3;
+  ASSERT_EQ(poly->GetNumberOfPolys(), static_cast<vtkIdType>(triangles));
+  vtkDataArray* global = array_of(poly->GetPointData(), "global_id");
+  vtkDataArray* normal = array_of(poly->GetPointData(), "normal");
+  vtkDataArray* scale = array_of(poly->GetPointData(), "local_length_scale");
+  vtkDataArray* shell = array_of(poly->GetCellData(), "shell");
+  vtkDataArray* piece = array_of(poly->GetCellData(), "piece");
+  ASSERT_TRUE(global && normal && scale && shell && piece);
+  EXPECT_EQ(global->GetDataType(), VTK_LONG_LONG);
+  EXPECT_EQ(piece->GetDataType(), VTK_INT);
+  for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) {
+    const auto g = static_cast<std::size_t>(global->GetTuple1(i));
+    ASSERT_LT(g, mesh.xyz.size() / 3);
+    Point p;
+    poly->GetPoint(i, p.data());
+    for (int d = 0; d < 3; ++d) {
+      ASSERT_EQ(p[d], mesh.xyz[3 * g + d]) << "point " << i;
+      ASSERT_EQ(normal->GetComponent(i, d), mesh.normals[3 * g + d]) << "point " << i;
+    }
+    ASSERT_EQ(scale->GetTuple1(i), mesh.local_length_scale[g]) << "point " << i;
+  }
+  const std::map<Triple, std::size_t> index = triangle_of_triple(mesh);
+  std::vector<int> seen(triangles, 0);
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < poly->GetNumberOfPolys(); ++c) {
+    poly->GetCellPoints(c, ids);
+    ASSERT_EQ(ids->GetNumberOfIds(), 3);
+    Triple triple;
+    for (int k = 0; k < 3; ++k) triple[k] = static_cast<vtkIdType>(global->GetTuple1(ids->GetId(k)));
+    const auto found = index.find(triple);
+    ASSERT_NE(found, index.end()) << "cell " << c << " is no triangle of the mesh";
+    ++seen[found->second];
+    EXPECT_EQ(shell->GetTuple1(c), mesh.shell[found->second]) << "cell " << c;
+    EXPECT_EQ(piece->GetTuple1(c), piece_of_triangle[found->second]) << "cell " << c;
+  }
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), static_cast<long>(triangles)) << "a triangle missing or twice";
+}
+
+// Piece k's own file: only the vertices its triangles use, in ascending global order.
+void expect_piece_holds_its_vertices_only(const fs::path& path, const FlatMesh& mesh,
+                                          const std::vector<int>& piece_of_triangle, int k) {
+  std::vector<vtkIdType> used;
+  for (std::size_t t = 0; t < piece_of_triangle.size(); ++t) {
+    if (piece_of_triangle[t] != k) continue;
+    for (int c = 0; c < 3; ++c) used.push_back(mesh.triangles[3 * t + c]);
+  }
+  std::sort(used.begin(), used.end());
+  used.erase(std::unique(used.begin(), used.end()), used.end());
+  const vtkSmartPointer<vtkPolyData> poly = read_vtp(path);
+  ASSERT_EQ(poly->GetNumberOfPoints(), static_cast<vtkIdType>(used.size())) << path;
+  vtkDataArray* global = array_of(poly->GetPointData(), "global_id");
+  ASSERT_NE(global, nullptr);
+  for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i)
+    ASSERT_EQ(static_cast<vtkIdType>(global->GetTuple1(i)), used[i]) << path << " point " << i;
+}
+
+}  // namespace
+
+TEST(PartitionedVtp, PiecesTogetherAreTheMesh) {
+  const fs::path dir = test_dir();
+  const FlatMesh mesh = torus(41, 23);
+  const std::vector<int> piece_of_triangle = scattered_pieces(mesh.triangles.size() / 3, 4);
+  io::write_partitioned_vtp((dir / "torus.pvtp").string(), mesh.view(), piece_of_triangle, 4);
+
+  EXPECT_EQ(folder_entries(dir), (std::vector<std::string>{"torus.pvtp", "torus_pieces"}));
+  EXPECT_EQ(folder_entries(dir / "torus_pieces"),
+            (std::vector<std::string>{"torus_0.vtp", "torus_1.vtp", "torus_2.vtp", "torus_3.vtp"}));
+  EXPECT_EQ(io::pieces_folder_for((dir / "torus.pvtp").string()), (dir / "torus_pieces").string());
+  EXPECT_EQ(io::piece_path_for((dir / "torus.pvtp").string(), 2), (dir / "torus_pieces" / "torus_2.vtp").string());
+  const std::string index = read_bytes(dir / "torus.pvtp");
+  EXPECT_TRUE(contains(index, "<Piece Source=\"torus_pieces/torus_3.vtp\"/>"));
+  EXPECT_TRUE(contains(index, "type=\"PPolyData\""));
+
+  expect_union_is_the_mesh(read_pvtp(dir / "torus.pvtp"), mesh, piece_of_triangle);
+  for (int k = 0; k < 4; ++k)
+    expect_piece_holds_its_vertices_only(io::piece_path_for((dir / "torus.pvtp").string(), k), mesh, piece_of_triangle, k);
+}
+
+TEST(PartitionedVtp, EmptyPieceAndFewerPiecesThanBefore) {
+  const fs::path dir = test_dir();
+  const std::string path = (dir / "t.pvtp").string();
+  const FlatMesh mesh = torus(9, 7);
+  const std::size_t triangles = mesh.triangles.size() / 3;
+  io::write_partitioned_vtp(path, mesh.view(), scattered_pieces(triangles, 5), 5);
+  std::vector<int> piece_of_triangle(triangles);
+  for (std::size_t t = 0; t < triangles; ++t) piece_of_triangle[t] = t % 2 == 0 ? 0 : 2;  // piece 1 empty
+  io::write_partitioned_vtp(path, mesh.view(), piece_of_triangle, 3);
+  // The two pieces of the earlier run that the new index does not name are gone.
+  EXPECT_EQ(folder_entries(dir / "t_pieces"), (std::vector<std::string>{"t_0.vtp", "t_1.vtp", "t_2.vtp"}));
+  EXPECT_EQ(read_vtp(io::piece_path_for(path, 1))->GetNumberOfPoints(), 0);
+  expect_union_is_the_mesh(read_pvtp(path), mesh, piece_of_triangle);
+}
+
+TEST(PartitionedVtp, BadPieceIdsAreRejectedBeforeWriting) {
+  const fs::path dir = test_dir();
+  const std::string path = (dir / "t.pvtp").string();
+  const FlatMesh mesh = torus(5, 4);
+  const std::size_t triangles = mesh.triangles.size() / 3;
+  EXPECT_THROW(io::write_partitioned_vtp(path, mesh.view(), std::vector<int>(triangles - 1, 0), 2), std::invalid_argument);
+  EXPECT_THROW(io::write_partitioned_vtp(path, mesh.view(), std::vector<int>(triangles, 2), 2), std::invalid_argument);
+  EXPECT_THROW(io::write_partitioned_vtp(path, mesh.view(), std::vector<int>(triangles, -1), 2), std::invalid_argument);
+  EXPECT_THROW(io::write_partitioned_vtp(path, mesh.view(), std::vector<int>(triangles, 0), 0), std::invalid_argument);
+  EXPECT_TRUE(folder_entries(dir).empty());
+  EXPECT_TRUE(io::is_partitioned_surface_path("a/B.PVTP"));
+  EXPECT_FALSE(io::is_partitioned_surface_path("a/b.vtp"));
+}
+
+// One piece cannot be written (its name is taken by a folder): no piece and no index appear,
+// and the old index keeps its contents.
+TEST(PartitionedVtp, AllFilesAppearTogetherOrNotAtAll) {
+  const fs::path dir = test_dir();
+  const std::string path = (dir / "t.pvtp").string();
+  std::ofstream(path) << "old index";
+  fs::create_directories(dir / "t_pieces" / "t_2.vtp");
+  const FlatMesh mesh = torus(6, 5);
+  EXPECT_THROW(io::write_partitioned_vtp(path, mesh.view(), scattered_pieces(mesh.triangles.size() / 3, 3), 3),
+               io::OutputError);
+  EXPECT_EQ(read_bytes(path), "old index");
+  EXPECT_EQ(folder_entries(dir / "t_pieces"), std::vector<std::string>{"t_2.vtp"});
+  EXPECT_EQ(folder_entries(dir), (std::vector<std::string>{"t.pvtp", "t_pieces"}));
+  EXPECT_THROW(io::write_partitioned_vtp("/dev/null", mesh.view(), std::vector<int>(mesh.triangles.size() / 3, 0), 1),
+               io::OutputError);
 }

@@ -75,6 +75,8 @@ const std::vector<std::string>& surface_mesh_extensions() {
 
 bool is_surface_mesh_path(const std::string& path) { return find_format(path) != nullptr; }
 
+bool is_partitioned_surface_path(const std::string& path) { return lower_extension(path) == ".pvtp"; }
+
 TriangleMeshView TriangleMeshData::view() const {
   static_assert(sizeof(std::array<double, 3>) == 3 * sizeof(double) && sizeof(std::array<int, 3>) == 3 * sizeof(int),
                 "the view reads the arrays as flat runs of numbers");

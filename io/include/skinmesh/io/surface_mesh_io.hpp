@@ -93,6 +93,26 @@ void write_vtp(const std::string& path, const TriangleMeshData& mesh);
 void check_triangle_mesh(const TriangleMeshView& mesh);
 void check_triangle_mesh(const TriangleMeshData& mesh);
 
+// A VTK parallel PolyData set (.pvtp) that parallel codes read piece by piece: piece k is
+// written as STEM_pieces/STEM_k.vtp next to pvtp_path (STEM its file name without the
+// extension), holding the triangles t with piece_of_triangle[t] == k and only the vertices
+// they use, numbered locally in the order of their global index. Each piece carries the
+// arrays of write_vtp plus point data `global_id` (Int64, the vertex's index in the whole
+// mesh) and cell data `piece` (Int32, k); the .pvtp names the pieces by relative paths. The
+// folder is created when missing; the .pvtp and all pieces appear together or not at all
+// (write_atomically_together). Throws std::invalid_argument for a malformed mesh, pieces < 1
+// or a piece id out of range, OutputError when a file cannot be written (a character device
+// too: the pieces need a folder).
+void write_partitioned_vtp(const std::string& pvtp_path, const TriangleMeshView& mesh,
+                           const std::vector<int>& piece_of_triangle, int pieces);
+
+// The paths write_partitioned_vtp writes for pvtp_path: the pieces' folder and piece k's file.
+std::string pieces_folder_for(const std::string& pvtp_path);
+std::string piece_path_for(const std::string& pvtp_path, int piece);
+
+// True when the path's extension (any case) is .pvtp.
+bool is_partitioned_surface_path(const std::string& path);
+
 // Calls write(temp_path) with a fresh name in path's folder, then renames the result to path.
 // When write throws, or the rename fails, the temporary file is removed and OutputError (or
 // write's own exception when it is one already) propagates. Used by every writer here and for
