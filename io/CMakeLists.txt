@@ -15,6 +15,7 @@ add_library(skinmesh_io
   src/write_surface_stl.cpp
   src/vtk_xml_writer.cpp
   src/write_surface_vtp.cpp
+  src/vtk_pieces.cpp
   src/write_volume_mesh.cpp
   src/write_volume_vtu.cpp
   src/write_volume_gmsh.cpp
