@@ -1,7 +1,8 @@
 // Tests of the surface mesh writers (skinmesh_io): an octahedron written in every format and read
 // back (small readers here for OFF, OBJ, PLY and STL; VTK's own reader for VTP), and the atomic
 // output: failed writes leave nothing behind and never touch an existing file. Writing from a
-// view gives the files of before; a partitioned .pvtp reads back whole through VTK's reader.
+// view gives the files of before; a partitioned .pvtp (and a tet mesh's .pvtu) reads back whole
+// through VTK's parallel readers.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -30,10 +31,13 @@
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
 #include <vtkType.h>
+#include <vtkUnstructuredGrid.h>
 #include <vtkXMLPPolyDataReader.h>
+#include <vtkXMLPUnstructuredGridReader.h>
 #include <vtkXMLPolyDataReader.h>
 
 #include "skinmesh/io/surface_mesh_io.hpp"
+#include "skinmesh/io/volume_mesh_io.hpp"
 #include "test_scratch.hpp"
 
 namespace io = skinmesh::io;
@@ -835,4 +839,121 @@ TEST(PartitionedVtp, AllFilesAppearTogetherOrNotAtAll) {
   EXPECT_EQ(folder_entries(dir), (std::vector<std::string>{"t.pvtp", "t_pieces"}));
   EXPECT_THROW(io::write_partitioned_vtp("/dev/null", mesh.view(), std::vector<int>(mesh.triangles.size() / 3, 0), 1),
                io::OutputError);
+}
+
+// --- partitioned .pvtu ---
+
+namespace {
+
+// n^3 unit cubes, six tets each around the cube's diagonal; region 1 for x < n / 2, else 2; a
+// per-tet array; a few triangles (first faces of tets) as boundary. For order 2 the tets get
+// ten nodes, the six beyond the vertices being other grid points: the writers only need them
+// in range, and the pieces must carry them.
+io::TetMeshData cube_tets(int n, int order) {
+  io::TetMeshData m;
+  const int s = n + 1;
+  const auto id = [s](int x, int y, int z) { return (z * s + y) * s + x; };
+  for (int z = 0; z < s; ++z)
+    for (int y = 0; y < s; ++y)
+      for (int x = 0; x < s; ++x) m.points.push_back({1.0 * x, 1.0 * y, 1.0 * z});
+  const int paths[6][2][3] = {{{1, 0, 0}, {1, 1, 0}}, {{1, 0, 0}, {1, 0, 1}}, {{0, 1, 0}, {1, 1, 0}},
+                              {{0, 1, 0}, {0, 1, 1}}, {{0, 0, 1}, {1, 0, 1}}, {{0, 0, 1}, {0, 1, 1}}};
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x)
+        for (const auto& path : paths) {
+          m.tets.push_back({id(x, y, z), id(x + path[0][0], y + path[0][1], z + path[0][2]),
+                            id(x + path[1][0], y + path[1][1], z + path[1][2]), id(x + 1, y + 1, z + 1)});
+          m.tet_region.push_back(2 * x < n ? 1 : 2);
+        }
+  std::vector<double> quality;
+  for (std::size_t t = 0; t < m.tets.size(); ++t) quality.push_back(0.25 * static_cast<double>(t));
+  m.tet_arrays.push_back({"quality", quality});
+  for (int t = 0; t < 10; ++t) {
+    m.triangles.push_back({m.tets[t][0], m.tets[t][1], m.tets[t][2]});
+    m.triangle_boundary.push_back(1 + t % 3);
+  }
+  m.order = order;
+  if (order == 2) {
+    const int far = static_cast<int>(m.points.size());
+    for (const auto& tet : m.tets) {
+      std::array<int, 10> nodes{tet[0], tet[1], tet[2], tet[3]};
+      for (int k = 4; k < 10; ++k) nodes[k] = (tet[k % 4] * 7 + k) % far;
+      m.tets10.push_back(nodes);
+    }
+    for (const auto& t : m.triangles) m.triangles6.push_back({t[0], t[1], t[2], t[0], t[1], t[2]});
+  }
+  return m;
+}
+
+vtkSmartPointer<vtkUnstructuredGrid> read_pvtu(const fs::path& path) {
+  vtkNew<vtkXMLPUnstructuredGridReader> reader;
+  reader->SetFileName(path.string().c_str());
+  reader->Update();
+  EXPECT_EQ(reader->GetErrorCode(), 0u);
+  return reader->GetOutput();
+}
+
+// Every tet exactly once in the union of the pieces, its nodes by global id in their order,
+// with its region, tet array and piece; every point at its global point's place.
+void expect_union_is_the_tet_mesh(vtkUnstructuredGrid* grid, const io::TetMeshData& mesh,
+                                  const std::vector<int>& piece_of_tet) {
+  ASSERT_EQ(grid->GetNumberOfCells(), static_cast<vtkIdType>(mesh.tets.size()));
+  vtkDataArray* global = array_of(grid->GetPointData(), "global_id");
+  vtkDataArray* region = array_of(grid->GetCellData(), "region");
+  vtkDataArray* quality = array_of(grid->GetCellData(), "quality");
+  vtkDataArray* piece = array_of(grid->GetCellData(), "piece");
+  ASSERT_TRUE(global && region && quality && piece);
+  for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i) {
+    Point p;
+    grid->GetPoint(i, p.data());
+    ASSERT_EQ(p, mesh.points[static_cast<std::size_t>(global->GetTuple1(i))]) << "point " << i;
+  }
+  std::map<std::vector<vtkIdType>, std::size_t> index;
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+    if (mesh.order == 2) index[std::vector<vtkIdType>(mesh.tets10[t].begin(), mesh.tets10[t].end())] = t;
+    else index[std::vector<vtkIdType>(mesh.tets[t].begin(), mesh.tets[t].end())] = t;
+  }
+  std::vector<int> seen(mesh.tets.size(), 0);
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < grid->GetNumberOfCells(); ++c) {
+    grid->GetCellPoints(c, ids);
+    std::vector<vtkIdType> nodes;
+    for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k) nodes.push_back(static_cast<vtkIdType>(global->GetTuple1(ids->GetId(k))));
+    const auto found = index.find(nodes);
+    ASSERT_NE(found, index.end()) << "cell " << c << " is no tet of the mesh";
+    ++seen[found->second];
+    EXPECT_EQ(region->GetTuple1(c), mesh.tet_region[found->second]) << "cell " << c;
+    EXPECT_EQ(quality->GetTuple1(c), mesh.tet_arrays[0].second[found->second]) << "cell " << c;
+    EXPECT_EQ(piece->GetTuple1(c), piece_of_tet[found->second]) << "cell " << c;
+  }
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), static_cast<long>(mesh.tets.size())) << "a tet missing or twice";
+}
+
+}  // namespace
+
+TEST(PartitionedVtu, PiecesTogetherAreTheMeshAndTheBoundaryIsWhole) {
+  const fs::path dir = test_dir();
+  const io::TetMeshData mesh = cube_tets(4, 1);
+  const std::vector<int> piece_of_tet = scattered_pieces(mesh.tets.size(), 3);
+  io::write_partitioned_vtu((dir / "m.pvtu").string(), mesh, piece_of_tet, 3);
+  EXPECT_EQ(folder_entries(dir), (std::vector<std::string>{"m.boundary.vtp", "m.pvtu", "m_pieces"}));
+  EXPECT_EQ(folder_entries(dir / "m_pieces"), (std::vector<std::string>{"m_0.vtu", "m_1.vtu", "m_2.vtu"}));
+  EXPECT_TRUE(contains(read_bytes(dir / "m.pvtu"), "type=\"PUnstructuredGrid\""));
+  expect_union_is_the_tet_mesh(read_pvtu(dir / "m.pvtu"), mesh, piece_of_tet);
+  const vtkSmartPointer<vtkPolyData> boundary = read_vtp(dir / "m.boundary.vtp");
+  EXPECT_EQ(boundary->GetNumberOfPoints(), static_cast<vtkIdType>(mesh.points.size()));
+  EXPECT_EQ(boundary->GetNumberOfPolys(), static_cast<vtkIdType>(mesh.triangles.size()));
+}
+
+TEST(PartitionedVtu, SecondOrderPiecesCarryTheirMidEdgeNodes) {
+  const fs::path dir = test_dir();
+  const io::TetMeshData mesh = cube_tets(3, 2);
+  const std::vector<int> piece_of_tet = scattered_pieces(mesh.tets.size(), 4);
+  io::write_partitioned_vtu((dir / "q.pvtu").string(), mesh, piece_of_tet, 4);
+  EXPECT_EQ(folder_entries(dir), (std::vector<std::string>{"q.boundary.vtu", "q.pvtu", "q_pieces"}));
+  expect_union_is_the_tet_mesh(read_pvtu(dir / "q.pvtu"), mesh, piece_of_tet);
+  EXPECT_THROW(io::write_partitioned_vtu((dir / "r.pvtu").string(), mesh, std::vector<int>(mesh.tets.size(), 4), 4),
+               std::invalid_argument);
+  EXPECT_FALSE(fs::exists(dir / "r_pieces"));
 }

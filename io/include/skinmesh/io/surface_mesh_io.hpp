@@ -106,7 +106,8 @@ void check_triangle_mesh(const TriangleMeshData& mesh);
 void write_partitioned_vtp(const std::string& pvtp_path, const TriangleMeshView& mesh,
                            const std::vector<int>& piece_of_triangle, int pieces);
 
-// The paths write_partitioned_vtp writes for pvtp_path: the pieces' folder and piece k's file.
+// The paths write_partitioned_vtp (and write_partitioned_vtu) write for an index path: the
+// pieces' folder and piece k's file (.vtp for a .pvtp, .vtu for a .pvtu).
 std::string pieces_folder_for(const std::string& pvtp_path);
 std::string piece_path_for(const std::string& pvtp_path, int piece);
 

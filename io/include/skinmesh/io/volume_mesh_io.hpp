@@ -61,6 +61,17 @@ void write_boundary_vtu(const std::string& path, const TetMeshData& mesh);
 // Both: path (.vtu) and boundary_path (.vtp for order 1, .vtu for order 2) appear together or
 // not at all.
 void write_vtu_with_boundary(const std::string& path, const std::string& boundary_path, const TetMeshData& mesh);
+// A VTK parallel UnstructuredGrid set (.pvtu) for codes that read a mesh piece by piece: piece k
+// as STEM_pieces/STEM_k.vtu next to pvtu_path (piece_path_for, surface_mesh_io.hpp), holding the
+// tets t with piece_of_tet[t] == k and only the points (second-order nodes included) they use,
+// numbered locally, with the .vtu's cell data (region, the tet arrays) plus point data
+// `global_id` (Int64, the point's index in the whole mesh) and cell data `piece`. The boundary
+// file is written whole, as for a .vtu (boundary_path_for(pvtu_path)), over all points in their
+// global order, so global_id indexes it. All files appear together or not at all. Throws
+// std::invalid_argument for a malformed mesh or piece ids (pieces >= 1, one id in [0, pieces)
+// per tet), OutputError when a file cannot be written.
+void write_partitioned_vtu(const std::string& pvtu_path, const TetMeshData& mesh, const std::vector<int>& piece_of_tet,
+                           int pieces);
 // Gmsh 4.1 ASCII (tet10 / triangle6 for order 2): one volume entity per region and one surface entity per boundary id,
 // each in the physical group of the same id, named in $PhysicalNames (molecule, solvent,
 // cavity; molecular_surface, outer_boundary, cavity_surface).
