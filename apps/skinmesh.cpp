@@ -405,16 +405,26 @@ bool mesh_is_sound(const SurfaceReport& r) {
 
 // --- the pipeline ---
 
-skinmesh::io::TriangleMeshData triangle_mesh_data(const skinmesh::surface::SurfaceMesh& mesh) {
-  skinmesh::io::TriangleMeshData data;
-  data.vertices.reserve(mesh.vertices.size());
-  for (const Vec3& p : mesh.vertices) data.vertices.push_back({p.x(), p.y(), p.z()});
-  data.normals.reserve(mesh.normals.size());
-  for (const Vec3& n : mesh.normals) data.normals.push_back({n.x(), n.y(), n.z()});
-  data.local_length_scale = mesh.local_length_scale;
-  data.triangles = mesh.triangles;
-  data.shell = mesh.triangle_shell;
-  return data;
+// The mesher's mesh as the writers read it, in place: Eigen's Vector3d is three packed doubles
+// and std::array<int, 3> three ints, so each vector is one flat run of numbers.
+skinmesh::io::TriangleMeshView surface_mesh_view(const skinmesh::surface::SurfaceMesh& mesh) {
+  static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
+  static_assert(sizeof(std::array<int, 3>) == 3 * sizeof(int), "a triangle must be three packed ints");
+  const std::size_t n = mesh.vertices.size();
+  if ((!mesh.normals.empty() && mesh.normals.size() != n) ||
+      (!mesh.local_length_scale.empty() && mesh.local_length_scale.size() != n) ||
+      (!mesh.triangle_shell.empty() && mesh.triangle_shell.size() != mesh.triangles.size())) {
+    throw std::logic_error("surface mesh: a per-vertex or per-triangle array of the wrong size");
+  }
+  skinmesh::io::TriangleMeshView view;
+  view.vertex_count = n;
+  view.xyz = n == 0 ? nullptr : mesh.vertices[0].data();
+  view.triangle_count = mesh.triangles.size();
+  view.triangles = mesh.triangles.empty() ? nullptr : mesh.triangles[0].data();
+  view.normals = mesh.normals.empty() ? nullptr : mesh.normals[0].data();
+  view.local_length_scale = mesh.local_length_scale.empty() ? nullptr : mesh.local_length_scale.data();
+  view.shell = mesh.triangle_shell.empty() ? nullptr : mesh.triangle_shell.data();
+  return view;
 }
 
 // Progress of the mesher on the open "meshing" line: the samples so far and the shell being
@@ -491,7 +501,7 @@ SurfaceReport make_surface_report(const SurfaceOptions& options, Progress& progr
   if (report.checks_passed || options.keep_failed) {
     report.mesh_file = report.checks_passed ? options.mesh_path : skinmesh::apps::failed_output_path(options.mesh_path);
     progress.begin("writing " + report.mesh_file);
-    skinmesh::io::write_surface_mesh(report.mesh_file, triangle_mesh_data(mesh));
+    skinmesh::io::write_surface_mesh(report.mesh_file, surface_mesh_view(mesh));
     report.seconds.write = progress.end();
   }
 
