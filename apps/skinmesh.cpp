@@ -26,6 +26,7 @@
 
 #include "cli_checks.hpp"
 #include "huge_pages.hpp"
+#include "mesh_pieces.hpp"
 #include "mesher_options.hpp"
 #include "molecule_input.hpp"
 #include "output_paths.hpp"
@@ -340,6 +341,7 @@ struct SurfaceOptions {
   bool skip_self_intersection = false;  // --no-self-intersection-check
   bool force = false;  // --force: mesh even when the size estimate is above its bound (size_guard.hpp)
   bool keep_failed = false;  // --keep-failed: write a mesh that fails its checks, as NAME.failed.EXT
+  int pieces = 0;  // --pieces of a .pvtp output; 0 when not given (then kDefaultPieces)
 };
 
 
@@ -427,6 +429,22 @@ skinmesh::io::TriangleMeshView surface_mesh_view(const skinmesh::surface::Surfac
   return view;
 }
 
+// The number of pieces of a .pvtp output: --pieces, or kDefaultPieces when not given.
+int output_pieces(const SurfaceOptions& options) {
+  return options.pieces == 0 ? skinmesh::apps::kDefaultPieces : options.pieces;
+}
+
+// A .pvtp in slabs of equal triangle counts (mesh_pieces.hpp), any other format whole.
+void write_mesh(const std::string& path, const skinmesh::surface::SurfaceMesh& mesh, const SurfaceOptions& options) {
+  const skinmesh::io::TriangleMeshView view = surface_mesh_view(mesh);
+  if (skinmesh::io::is_partitioned_surface_path(path)) {
+    const int pieces = output_pieces(options);
+    skinmesh::io::write_partitioned_vtp(path, view, skinmesh::apps::slab_pieces(view, pieces), pieces);
+  } else {
+    skinmesh::io::write_surface_mesh(path, view);
+  }
+}
+
 // Progress of the mesher on the open "meshing" line: the samples so far and the shell being
 // meshed, a few times a second. Empty (no output) when progress lines are off.
 std::function<void(std::size_t, std::size_t, std::size_t)> meshing_progress(const std::string& phase,
@@ -501,7 +519,7 @@ SurfaceReport make_surface_report(const SurfaceOptions& options, Progress& progr
   if (report.checks_passed || options.keep_failed) {
     report.mesh_file = report.checks_passed ? options.mesh_path : skinmesh::apps::failed_output_path(options.mesh_path);
     progress.begin("writing " + report.mesh_file);
-    skinmesh::io::write_surface_mesh(report.mesh_file, surface_mesh_view(mesh));
+    write_mesh(report.mesh_file, mesh, options);
     report.seconds.write = progress.end();
   }
 
@@ -576,6 +594,7 @@ Json surface_options_json(const SurfaceOptions& o) {
   j["report"] = o.report_path;
   j["self_intersection_check"] = !o.skip_self_intersection;
   j["keep_failed"] = o.keep_failed;
+  j["pieces"] = skinmesh::io::is_partitioned_surface_path(o.mesh_path) ? Json(output_pieces(o)) : Json(nullptr);
   return j;
 }
 
@@ -757,19 +776,38 @@ int run_surface(const SurfaceOptions& options) {
 
 // --- options ---
 
+// One file per piece: a typo such as --pieces 80000000 would flood the folder.
+constexpr int kMaxPieces = 100000;
+
 CLI::Validator surface_mesh_extension() {
   return CLI::Validator(
       [](std::string& path) -> std::string {
-        if (skinmesh::io::is_surface_mesh_path(path)) return {};
+        if (skinmesh::io::is_surface_mesh_path(path) || skinmesh::io::is_partitioned_surface_path(path)) return {};
         std::string list;
         for (const std::string& e : skinmesh::io::surface_mesh_extensions()) list += (list.empty() ? "" : ", ") + e;
-        return "unknown surface mesh extension in '" + path + "' (supported: " + list + ")";
+        return "unknown surface mesh extension in '" + path + "' (supported: " + list + ", .pvtp)";
       },
-      "FILE.{off,ply,stl,obj,vtp}");
+      "FILE.{off,ply,stl,obj,vtp,pvtp}");
+}
+
+// --pieces splits a .pvtp only; with another format it would be ignored without a word. A
+// .pvtp's pieces need their folder: a file of that name would fail the run at its very end.
+void check_partitioned_output(const SurfaceOptions& options) {
+  if (!skinmesh::io::is_partitioned_surface_path(options.mesh_path)) {
+    if (options.pieces == 0) return;
+    throw CLI::ValidationError("--pieces", "splits a .pvtp output only, and '" + options.mesh_path +
+                                               "' is written whole (leave it out, or write a .pvtp)");
+  }
+  const std::string folder = skinmesh::io::pieces_folder_for(options.mesh_path);
+  std::error_code error;
+  if (std::filesystem::exists(folder, error) && !std::filesystem::is_directory(folder, error)) {
+    throw CLI::ValidationError("--output", "the folder of its pieces, '" + folder + "', exists and is not a folder");
+  }
 }
 
 void check_surface_options(const SurfaceOptions& options) {
   skinmesh::apps::check_mesher_options(options.rub);
+  check_partitioned_output(options);
   std::vector<skinmesh::apps::NamedPath> outputs = {{"--output", options.mesh_path}};
   if (!options.report_path.empty()) outputs.push_back({"--report", options.report_path});
   skinmesh::apps::check_output_paths({{"MOLECULE", options.input.path}}, outputs);
@@ -780,6 +818,12 @@ void add_surface_options(CLI::App& command, SurfaceOptions& options) {
       ->required()
       ->check(surface_mesh_extension());
   skinmesh::apps::add_mesher_options(command, options.rub);
+  command.add_option("--pieces", options.pieces,
+                     "Pieces of a .pvtp output (default " + std::to_string(skinmesh::apps::kDefaultPieces) +
+                         "): slabs of equal triangle counts along the mesh's longest axis")
+      ->check(skinmesh::apps::number_check([](double v) { return v >= 1 && v <= kMaxPieces; },
+                                           "1.." + std::to_string(kMaxPieces),
+                                           "must be between 1 and " + std::to_string(kMaxPieces)));
   command.add_option("--report", options.report_path, "Also write the report as JSON to this file");
   command.add_flag("--no-self-intersection-check", options.skip_self_intersection,
                    "Skip the exact self-intersection test of the mesh (it takes a while on large meshes)");
@@ -797,7 +841,8 @@ void add_surface_command(CLI::App& app, Runner& selected) {
       "writes the mesh and prints its quality report");
   command->footer(
       "Formats: .off, .ply (binary), .stl (binary), .obj, .vtp (VTK XML with point data normal, "
-      "local_length_scale and cell data shell). Lengths in Angstrom.\n"
+      "local_length_scale and cell data shell), .pvtp (VTK parallel PolyData: --pieces pieces as "
+      "NAME_pieces/NAME_K.vtp, each with its own vertices and their global_id). Lengths in Angstrom.\n"
       "Exit code 4: the mesh fails its own checks (not closed, not manifold, topology other than the "
       "skin's, self-intersecting); it is then not written unless --keep-failed.\n"
       "Example: skinmesh surface 2lzt.pqr -o 2lzt.vtp --report 2lzt.json");

@@ -58,6 +58,13 @@ skinmesh_test(test_output_safety test_output_safety.cpp)
 add_dependencies(test_output_safety skinmesh)
 target_compile_definitions(test_output_safety PRIVATE SKINMESH_CLI="$<TARGET_FILE:skinmesh>")
 
+# `skinmesh surface -o NAME.pvtp`: the pieces read back with VTK's parallel reader.
+set(SKINMESH_TEST_LIBS skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+skinmesh_test(test_cli_pieces test_cli_pieces.cpp)
+add_dependencies(test_cli_pieces skinmesh)
+target_compile_definitions(test_cli_pieces PRIVATE SKINMESH_CLI="$<TARGET_FILE:skinmesh>"
+  SKINMESH_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+
 # The Poisson-Boltzmann example (examples/pb_solver/, dolfinx) on meshes the skinmesh binary
 # writes. Debian's interpreter is the one python3-dolfinx installs into; without dolfinx the
 # script prints why and exits 77, which CTest reports as skipped (scripts/test.sh installs it).
@@ -85,6 +92,12 @@ add_test(NAME skinmesh_surface_exit_codes
                  ${CMAKE_CURRENT_SOURCE_DIR}/data ${PROJECT_SOURCE_DIR}/examples/gly.pqr
                  ${CMAKE_CURRENT_BINARY_DIR}/cli_surface_exit_codes)
 set_tests_properties(skinmesh_surface_exit_codes PROPERTIES TIMEOUT 300)
+# `skinmesh surface -o NAME.pvtp --pieces N`: the pieces and their index; --pieces refused for
+# formats written whole.
+add_test(NAME skinmesh_surface_pieces
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_surface_pieces.sh $<TARGET_FILE:skinmesh>
+                 ${PROJECT_SOURCE_DIR}/examples/gly.pqr ${CMAKE_CURRENT_BINARY_DIR}/cli_surface_pieces)
+set_tests_properties(skinmesh_surface_pieces PROPERTIES TIMEOUT 120)
 # Exit code 4 of `skinmesh volume` (the mesh fails its checks: not written) and --keep-failed
 # (written as NAME.failed.EXT), on a real TetGen run made to lose the surface.
 add_test(NAME skinmesh_volume_exit_codes
