@@ -21,12 +21,12 @@
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPolyData.h>
-#include <vtkSmartPointer.h>
 #include <vtkXMLPPolyDataReader.h>
 #include <vtkXMLPolyDataReader.h>
 
 #include "skinmesh/io/surface_mesh_io.hpp"
 #include "test_scratch.hpp"
+#include "test_vtk_read.hpp"
 
 namespace fs = std::filesystem;
 
@@ -36,26 +36,12 @@ using Triple = std::array<vtkIdType, 3>;
 
 const std::string kMolecule = std::string(SKINMESH_EXAMPLES) + "/gly.pqr";
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = skinmesh_test::scratch_dir() / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using skinmesh_test::fresh_dir;
 
 int run_surface(const fs::path& output, const std::string& options = "") {
   const std::string command =
       std::string(SKINMESH_CLI) + " surface " + kMolecule + " -q -o " + output.string() + " " + options + " > /dev/null";
   return std::system(command.c_str());
-}
-
-template <class Reader>
-vtkSmartPointer<vtkPolyData> read(const fs::path& path) {
-  vtkNew<Reader> reader;
-  reader->SetFileName(path.string().c_str());
-  reader->Update();
-  EXPECT_EQ(reader->GetErrorCode(), 0u) << path;
-  return reader->GetOutput();
 }
 
 std::string read_bytes(const fs::path& path) {
@@ -87,8 +73,8 @@ TEST(CliPieces, PiecesAreTheWholeMeshInSlabs) {
   const fs::path dir = fresh_dir("slabs");
   ASSERT_EQ(run_surface(dir / "whole.vtp"), 0);
   ASSERT_EQ(run_surface(dir / "g.pvtp", "--pieces 3"), 0);
-  const vtkSmartPointer<vtkPolyData> whole = read<vtkXMLPolyDataReader>(dir / "whole.vtp");
-  const vtkSmartPointer<vtkPolyData> parts = read<vtkXMLPPolyDataReader>(dir / "g.pvtp");
+  const vtkSmartPointer<vtkPolyData> whole = skinmesh_test::read_vtk<vtkXMLPolyDataReader>(dir / "whole.vtp");
+  const vtkSmartPointer<vtkPolyData> parts = skinmesh_test::read_vtk<vtkXMLPPolyDataReader>(dir / "g.pvtp");
   ASSERT_GT(whole->GetNumberOfPolys(), 0);
   ASSERT_EQ(parts->GetNumberOfPolys(), whole->GetNumberOfPolys());
 

@@ -40,12 +40,7 @@ namespace {
 
 const std::string kMolecules = std::string(SKINMESH_SHARED_DIR) + "/data/molecules/";
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = skinmesh_test::scratch_dir() / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using skinmesh_test::fresh_dir;
 
 std::string read_all(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);

@@ -21,6 +21,14 @@ inline std::filesystem::path scratch_dir() {
   return dir;
 }
 
+// A fresh empty folder of that name in scratch_dir(), so leftover files are easy to spot.
+inline std::filesystem::path fresh_dir(const std::string& name) {
+  const std::filesystem::path dir = scratch_dir() / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
 class ScratchCleanup : public ::testing::Environment {
  public:
   void TearDown() override {

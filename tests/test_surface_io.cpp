@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <map>
 #include <sstream>
@@ -39,6 +40,7 @@
 #include "skinmesh/io/surface_mesh_io.hpp"
 #include "skinmesh/io/volume_mesh_io.hpp"
 #include "test_scratch.hpp"
+#include "test_vtk_read.hpp"
 
 namespace io = skinmesh::io;
 namespace fs = std::filesystem;
@@ -247,13 +249,7 @@ std::vector<StlFacet> read_stl(const fs::path& path) {
   return facets;
 }
 
-vtkSmartPointer<vtkPolyData> read_vtp(const fs::path& path) {
-  vtkNew<vtkXMLPolyDataReader> reader;
-  reader->SetFileName(path.string().c_str());
-  reader->Update();
-  EXPECT_EQ(reader->GetErrorCode(), 0u);
-  return reader->GetOutput();
-}
+vtkSmartPointer<vtkPolyData> read_vtp(const fs::path& path) { return skinmesh_test::read_vtk<vtkXMLPolyDataReader>(path); }
 
 void expect_same_vertices(const std::vector<Point>& read, const std::vector<Point>& written) {
   ASSERT_EQ(read.size(), written.size());
@@ -647,6 +643,25 @@ FlatMesh torus(int nu, int nv) {
   return m;
 }
 
+// Point i of poly lies at vertex vertex_of(i) of mesh, with that vertex's normal and scale.
+void expect_points_are_vertices(vtkPolyData* poly, const FlatMesh& mesh,
+                                const std::function<std::size_t(vtkIdType)>& vertex_of) {
+  vtkDataArray* normal = poly->GetPointData()->GetArray("normal");
+  vtkDataArray* scale = poly->GetPointData()->GetArray("local_length_scale");
+  ASSERT_TRUE(normal && scale);
+  for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) {
+    const std::size_t v = vertex_of(i);
+    ASSERT_LT(v, mesh.xyz.size() / 3) << "point " << i;
+    Point p;
+    poly->GetPoint(i, p.data());
+    for (int d = 0; d < 3; ++d) {
+      ASSERT_EQ(p[d], mesh.xyz[3 * v + d]) << "point " << i;
+      ASSERT_EQ(normal->GetComponent(i, d), mesh.normals[3 * v + d]) << "point " << i;
+    }
+    ASSERT_EQ(scale->GetTuple1(i), mesh.local_length_scale[v]) << "point " << i;
+  }
+}
+
 }  // namespace
 
 TEST(SurfaceMeshView, VtpOfManyBlocksReadsBack) {
@@ -657,19 +672,9 @@ TEST(SurfaceMeshView, VtpOfManyBlocksReadsBack) {
   const vtkSmartPointer<vtkPolyData> poly = read_vtp(path);
   ASSERT_EQ(poly->GetNumberOfPoints(), static_cast<vtkIdType>(view.vertex_count));
   ASSERT_EQ(poly->GetNumberOfPolys(), static_cast<vtkIdType>(view.triangle_count));
-  vtkDataArray* normal = poly->GetPointData()->GetArray("normal");
-  vtkDataArray* scale = poly->GetPointData()->GetArray("local_length_scale");
   vtkDataArray* shell = poly->GetCellData()->GetArray("shell");
-  ASSERT_TRUE(normal && scale && shell);
-  for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) {
-    Point p;
-    poly->GetPoint(i, p.data());
-    for (int d = 0; d < 3; ++d) {
-      ASSERT_EQ(p[d], mesh.xyz[3 * i + d]) << "vertex " << i;
-      ASSERT_EQ(normal->GetComponent(i, d), mesh.normals[3 * i + d]) << "vertex " << i;
-    }
-    ASSERT_EQ(scale->GetTuple1(i), mesh.local_length_scale[i]) << "vertex " << i;
-  }
+  ASSERT_NE(shell, nullptr);
+  expect_points_are_vertices(poly, mesh, [](vtkIdType i) { return static_cast<std::size_t>(i); });
   vtkNew<vtkIdList> ids;
   for (vtkIdType t = 0; t < poly->GetNumberOfPolys(); ++t) {
     poly->GetCellPoints(t, ids);
@@ -700,13 +705,7 @@ std::map<Triple, std::size_t> triangle_of_triple(const FlatMesh& mesh) {
   return index;
 }
 
-vtkSmartPointer<vtkPolyData> read_pvtp(const fs::path& path) {
-  vtkNew<vtkXMLPPolyDataReader> reader;
-  reader->SetFileName(path.string().c_str());
-  reader->Update();
-  EXPECT_EQ(reader->GetErrorCode(), 0u);
-  return reader->GetOutput();
-}
+vtkSmartPointer<vtkPolyData> read_pvtp(const fs::path& path) { return skinmesh_test::read_vtk<vtkXMLPPolyDataReader>(path); }
 
 vtkDataArray* array_of(vtkFieldData* data, const char* name) {
   vtkDataArray* array = data->GetArray(name);
@@ -720,24 +719,12 @@ void expect_union_is_the_mesh(vtkPolyData* poly, const FlatMesh& mesh, const std
   const std::size_t triangles = mesh.triangles.size() / 3;
   ASSERT_EQ(poly->GetNumberOfPolys(), static_cast<vtkIdType>(triangles));
   vtkDataArray* global = array_of(poly->GetPointData(), "global_id");
-  vtkDataArray* normal = array_of(poly->GetPointData(), "normal");
-  vtkDataArray* scale = array_of(poly->GetPointData(), "local_length_scale");
   vtkDataArray* shell = array_of(poly->GetCellData(), "shell");
   vtkDataArray* piece = array_of(poly->GetCellData(), "piece");
-  ASSERT_TRUE(global && normal && scale && shell && piece);
+  ASSERT_TRUE(global && shell && piece);
   EXPECT_EQ(global->GetDataType(), VTK_LONG_LONG);
   EXPECT_EQ(piece->GetDataType(), VTK_INT);
-  for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) {
-    const auto g = static_cast<std::size_t>(global->GetTuple1(i));
-    ASSERT_LT(g, mesh.xyz.size() / 3);
-    Point p;
-    poly->GetPoint(i, p.data());
-    for (int d = 0; d < 3; ++d) {
-      ASSERT_EQ(p[d], mesh.xyz[3 * g + d]) << "point " << i;
-      ASSERT_EQ(normal->GetComponent(i, d), mesh.normals[3 * g + d]) << "point " << i;
-    }
-    ASSERT_EQ(scale->GetTuple1(i), mesh.local_length_scale[g]) << "point " << i;
-  }
+  expect_points_are_vertices(poly, mesh, [global](vtkIdType i) { return static_cast<std::size_t>(global->GetTuple1(i)); });
   const std::map<Triple, std::size_t> index = triangle_of_triple(mesh);
   std::vector<int> seen(triangles, 0);
   vtkNew<vtkIdList> ids;
@@ -886,13 +873,7 @@ io::TetMeshData cube_tets(int n, int order) {
   return m;
 }
 
-vtkSmartPointer<vtkUnstructuredGrid> read_pvtu(const fs::path& path) {
-  vtkNew<vtkXMLPUnstructuredGridReader> reader;
-  reader->SetFileName(path.string().c_str());
-  reader->Update();
-  EXPECT_EQ(reader->GetErrorCode(), 0u);
-  return reader->GetOutput();
-}
+vtkSmartPointer<vtkUnstructuredGrid> read_pvtu(const fs::path& path) { return skinmesh_test::read_vtk<vtkXMLPUnstructuredGridReader>(path); }
 
 // Every tet exactly once in the union of the pieces, its nodes by global id in their order,
 // with its region, tet array and piece; every point at its global point's place.

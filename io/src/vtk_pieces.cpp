@@ -73,22 +73,6 @@ void clear_local(const VtkPiece& piece, std::vector<int>& local) {
   for (const int p : piece.points) local[p] = -1;
 }
 
-// XML attribute text: the five characters XML reserves escaped.
-std::string xml_escaped(const std::string& text) {
-  std::string escaped;
-  for (const char c : text) {
-    switch (c) {
-      case '&': escaped += "&amp;"; break;
-      case '<': escaped += "&lt;"; break;
-      case '>': escaped += "&gt;"; break;
-      case '"': escaped += "&quot;"; break;
-      case '\'': escaped += "&apos;"; break;
-      default: escaped += c;
-    }
-  }
-  return escaped;
-}
-
 // The index: the arrays every piece has (declared from an empty piece's sections) and the
 // pieces' paths, relative to the index's folder as VTK's reader resolves them.
 void put_index(std::ostream& out, const std::string& index_path, const VtkPiecesSpec& spec, int pieces) {

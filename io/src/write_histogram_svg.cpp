@@ -17,20 +17,6 @@ constexpr double kLeft = 70, kRight = 20, kTop = 40, kBottom = 60;
 // Lowest fraction drawn: bins below it (and empty ones) sit on the axis.
 constexpr int kLowestDecade = -7;
 
-std::string escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 void write_svg(std::ostream& out, const std::string& title, const std::string& x_label, double lo,
                double hi, const std::vector<HistogramSeries>& series) {
   const std::size_t bins = series.front().counts.size();
@@ -44,7 +30,7 @@ void write_svg(std::ostream& out, const std::string& title, const std::string& x
       << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kWidth << "\" height=\"" << kHeight
       << "\" viewBox=\"0 0 " << kWidth << ' ' << kHeight << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
       << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-      << "<text x=\"" << kWidth / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << escape(title)
+      << "<text x=\"" << kWidth / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << detail::xml_escaped(title)
       << "</text>\n";
   // Axes, decade grid lines and ticks.
   for (int decade = 0; decade >= kLowestDecade; --decade) {
@@ -64,7 +50,7 @@ void write_svg(std::ostream& out, const std::string& title, const std::string& x
   out << "<rect x=\"" << kLeft << "\" y=\"" << kTop << "\" width=\"" << plot_w << "\" height=\"" << plot_h
       << "\" fill=\"none\" stroke=\"black\"/>\n"
       << "<text x=\"" << kLeft + plot_w / 2 << "\" y=\"" << kHeight - 18 << "\" text-anchor=\"middle\">"
-      << escape(x_label) << "</text>\n"
+      << detail::xml_escaped(x_label) << "</text>\n"
       << "<text transform=\"translate(18," << kTop + plot_h / 2
       << ") rotate(-90)\" text-anchor=\"middle\">fraction of angles (log scale)</text>\n";
   // One step outline per series.
@@ -72,7 +58,7 @@ void write_svg(std::ostream& out, const std::string& title, const std::string& x
     const HistogramSeries& h = series[s];
     double total = 0.0;
     for (std::size_t c : h.counts) total += static_cast<double>(c);
-    out << "<polyline fill=\"none\" stroke=\"" << escape(h.colour) << "\" stroke-width=\"1.5\" points=\"";
+    out << "<polyline fill=\"none\" stroke=\"" << detail::xml_escaped(h.colour) << "\" stroke-width=\"1.5\" points=\"";
     for (std::size_t b = 0; b < bins; ++b) {
       const double fraction = total > 0.0 ? static_cast<double>(h.counts[b]) / total : 0.0;
       const double y = y_of(fraction);
@@ -82,8 +68,8 @@ void write_svg(std::ostream& out, const std::string& title, const std::string& x
     out << "\"/>\n";
     const double ly = kTop + 16 + 18 * static_cast<double>(s);
     out << "<line x1=\"" << kWidth - kRight - 200 << "\" y1=\"" << ly - 4 << "\" x2=\"" << kWidth - kRight - 175
-        << "\" y2=\"" << ly - 4 << "\" stroke=\"" << escape(h.colour) << "\" stroke-width=\"3\"/>\n<text x=\""
-        << kWidth - kRight - 168 << "\" y=\"" << ly << "\">" << escape(h.label) << "</text>\n";
+        << "\" y2=\"" << ly - 4 << "\" stroke=\"" << detail::xml_escaped(h.colour) << "\" stroke-width=\"3\"/>\n<text x=\""
+        << kWidth - kRight - 168 << "\" y=\"" << ly << "\">" << detail::xml_escaped(h.label) << "</text>\n";
   }
   out << "</svg>\n";
 }

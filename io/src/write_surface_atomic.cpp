@@ -285,6 +285,20 @@ void put_number(std::ostream& out, double value) {
   out.write(text, result.ptr - text);
 }
 
+std::string xml_escaped(const std::string& text) {
+  std::string escaped;
+  for (const char c : text) {
+    switch (c) {
+      case '&': escaped += "&amp;"; break;
+      case '<': escaped += "&lt;"; break;
+      case '>': escaped += "&gt;"; break;
+      case '"': escaped += "&quot;"; break;
+      default: escaped += c;
+    }
+  }
+  return escaped;
+}
+
 void put_point(std::ostream& out, const double* p) {
   put_number(out, p[0]);
   out << ' ';

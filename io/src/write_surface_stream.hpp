@@ -1,6 +1,6 @@
 // Helpers the stream-based surface writers share: an atomically written output stream,
 // round-trip number formatting for the text formats and little-endian values for the binary
-// ones. Internal to skinmesh_io.
+// ones, XML escapes. Internal to skinmesh_io.
 #pragma once
 
 #include <array>
@@ -25,6 +25,9 @@ void write_streams_atomically(const std::vector<std::pair<std::string, std::func
 
 // The shortest decimal text that reads back as the same double, so text formats lose nothing.
 void put_number(std::ostream& out, double value);
+
+// Text for XML character data or a double-quoted attribute: & < > " escaped.
+std::string xml_escaped(const std::string& text);
 
 // The three coordinates p[0..2] as put_number writes them, separated by single spaces.
 void put_point(std::ostream& out, const double* p);
