@@ -2,12 +2,15 @@
 // stock range validators print the full range up to DBL_MAX instead.
 #pragma once
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <system_error>
 #include <utility>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -52,6 +55,35 @@ inline void check_backend_options(const CLI::App& command, const std::string& ba
   }
 }
 
+// The most --pieces of a partitioned output (.pvtp, .pvtu): one file per piece, and a typo such
+// as --pieces 80000000 would flood the folder.
+constexpr int kMaxPieces = 100000;
+
+// --pieces splits a partitioned output only (`extension`: .pvtp or .pvtu, told by partitioned);
+// with none among the outputs it would be ignored without a word, so it is refused. A
+// partitioned output's pieces need their folder (io::pieces_folder_for): a file of that name
+// would fail the run at its very end. pieces is 0 when --pieces was not given.
+inline void check_partitioned_outputs(const std::vector<std::string>& outputs, int pieces,
+                                      bool (*partitioned)(const std::string&), const std::string& extension) {
+  std::string whole;
+  for (const std::string& path : outputs) {
+    if (!partitioned(path)) {
+      whole += (whole.empty() ? "'" : ", '") + path + "'";
+      continue;
+    }
+    const std::string folder = io::pieces_folder_for(path);
+    std::error_code error;
+    if (std::filesystem::exists(folder, error) && !std::filesystem::is_directory(folder, error)) {
+      throw CLI::ValidationError("--output", "the folder of its pieces, '" + folder + "', exists and is not a folder");
+    }
+  }
+  if (pieces != 0 && std::none_of(outputs.begin(), outputs.end(), partitioned)) {
+    throw CLI::ValidationError("--pieces", "splits a " + extension + " output only, and " + whole +
+                                               (outputs.size() == 1 ? " is" : " are") + " written whole (leave it out, or write a " +
+                                               extension + ")");
+  }
+}
+
 // shown: what --help prints after the type, e.g. ">= 0"; requirement: the error message.
 inline CLI::Validator number_check(std::function<bool(double)> accept, const std::string& shown,
                                    const std::string& requirement) {
@@ -76,6 +108,12 @@ inline CLI::Validator positive() {
 }
 
 // 0 < s < 1 strictly: at s = 0 and s = 1 the skin's quadrics divide by zero.
+// --pieces: 1 to kMaxPieces.
+inline CLI::Validator pieces_range() {
+  return number_check([](double v) { return v >= 1 && v <= kMaxPieces; }, "1.." + std::to_string(kMaxPieces),
+                      "must be between 1 and " + std::to_string(kMaxPieces));
+}
+
 inline CLI::Validator open_unit_interval() {
   return number_check([](double v) { return v > 0.0 && v < 1.0; }, "(0,1)",
                       "must be strictly between 0 and 1");

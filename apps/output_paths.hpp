@@ -35,13 +35,14 @@ struct NamedPath {
   std::string path;
 };
 
-// Outputs as written: every .vtu also writes its boundary file, NAME.boundary.vtp, or
-// NAME.boundary.vtu for a second-order mesh (io::write_volume_mesh).
+// Outputs as written: every .vtu (and .pvtu) also writes its boundary file, NAME.boundary.vtp,
+// or NAME.boundary.vtu for a second-order mesh (io::write_volume_mesh, io::write_partitioned_vtu).
 inline std::vector<NamedPath> with_derived_outputs(const std::vector<NamedPath>& outputs, int order = 1) {
   std::vector<NamedPath> all;
   for (const NamedPath& output : outputs) {
     all.push_back(output);
-    if (CLI::detail::to_lower(std::filesystem::path(output.path).extension().string()) == ".vtu")
+    const std::string extension = CLI::detail::to_lower(std::filesystem::path(output.path).extension().string());
+    if (extension == ".vtu" || extension == ".pvtu")
       all.push_back({output.option + " (its boundary file)", io::boundary_path_for(output.path, order)});
   }
   return all;

@@ -776,9 +776,6 @@ int run_surface(const SurfaceOptions& options) {
 
 // --- options ---
 
-// One file per piece: a typo such as --pieces 80000000 would flood the folder.
-constexpr int kMaxPieces = 100000;
-
 CLI::Validator surface_mesh_extension() {
   return CLI::Validator(
       [](std::string& path) -> std::string {
@@ -790,24 +787,10 @@ CLI::Validator surface_mesh_extension() {
       "FILE.{off,ply,stl,obj,vtp,pvtp}");
 }
 
-// --pieces splits a .pvtp only; with another format it would be ignored without a word. A
-// .pvtp's pieces need their folder: a file of that name would fail the run at its very end.
-void check_partitioned_output(const SurfaceOptions& options) {
-  if (!skinmesh::io::is_partitioned_surface_path(options.mesh_path)) {
-    if (options.pieces == 0) return;
-    throw CLI::ValidationError("--pieces", "splits a .pvtp output only, and '" + options.mesh_path +
-                                               "' is written whole (leave it out, or write a .pvtp)");
-  }
-  const std::string folder = skinmesh::io::pieces_folder_for(options.mesh_path);
-  std::error_code error;
-  if (std::filesystem::exists(folder, error) && !std::filesystem::is_directory(folder, error)) {
-    throw CLI::ValidationError("--output", "the folder of its pieces, '" + folder + "', exists and is not a folder");
-  }
-}
-
 void check_surface_options(const SurfaceOptions& options) {
   skinmesh::apps::check_mesher_options(options.rub);
-  check_partitioned_output(options);
+  skinmesh::apps::check_partitioned_outputs({options.mesh_path}, options.pieces,
+                                            skinmesh::io::is_partitioned_surface_path, ".pvtp");
   std::vector<skinmesh::apps::NamedPath> outputs = {{"--output", options.mesh_path}};
   if (!options.report_path.empty()) outputs.push_back({"--report", options.report_path});
   skinmesh::apps::check_output_paths({{"MOLECULE", options.input.path}}, outputs);
@@ -821,9 +804,7 @@ void add_surface_options(CLI::App& command, SurfaceOptions& options) {
   command.add_option("--pieces", options.pieces,
                      "Pieces of a .pvtp output (default " + std::to_string(skinmesh::apps::kDefaultPieces) +
                          "): slabs of equal triangle counts along the mesh's longest axis")
-      ->check(skinmesh::apps::number_check([](double v) { return v >= 1 && v <= kMaxPieces; },
-                                           "1.." + std::to_string(kMaxPieces),
-                                           "must be between 1 and " + std::to_string(kMaxPieces)));
+      ->check(skinmesh::apps::pieces_range());
   command.add_option("--report", options.report_path, "Also write the report as JSON to this file");
   command.add_flag("--no-self-intersection-check", options.skip_self_intersection,
                    "Skip the exact self-intersection test of the mesh (it takes a while on large meshes)");

@@ -18,6 +18,7 @@
 
 #include "cli_checks.hpp"
 #include "compare_backends.hpp"
+#include "mesh_pieces.hpp"
 #include "mesher_options.hpp"
 #include "molecule_input.hpp"
 #include "output_paths.hpp"
@@ -70,6 +71,7 @@ struct VolumeOptions {
   CommonOptions common;
   std::vector<std::string> outputs;
   bool keep_failed = false;  // --keep-failed: write a mesh that fails its checks, as NAME.failed.EXT
+  int pieces = 0;  // --pieces of the .pvtu outputs; 0 when not given (then kDefaultPieces)
 };
 
 struct CompareOptions {
@@ -167,6 +169,16 @@ std::vector<std::string> failed_checks(const volume::VolumeResult& r, const volu
   return failed;
 }
 
+// Writes one output: a .pvtu in slabs of equal tet counts (mesh_pieces.hpp) with its boundary
+// file, any other format by write_volume_mesh. Returns the files written (a .pvtu's pieces not
+// listed: the index names them).
+std::vector<std::string> write_volume_output(const std::string& path, const io::TetMeshData& data, int pieces) {
+  if (!io::is_partitioned_volume_path(path)) return io::write_volume_mesh(path, data);
+  const int n = pieces == 0 ? kDefaultPieces : pieces;
+  io::write_partitioned_vtu(path, data, slab_pieces(data, n), n);
+  return {path, io::boundary_path_for(path, data.order)};
+}
+
 int run_volume(const VolumeOptions& options) {
   const CommonOptions& o = options.common;
   for (const std::string& path : options.outputs) check_output_folder(path);
@@ -194,7 +206,7 @@ int run_volume(const VolumeOptions& options) {
     const io::TetMeshData data = volume::to_tet_mesh_data(result);
     for (const std::string& path : options.outputs) {
       const std::string target = failed.empty() ? path : failed_output_path(path);
-      for (const std::string& file : io::write_volume_mesh(target, data)) written.push_back(file);
+      for (const std::string& file : write_volume_output(target, data, options.pieces)) written.push_back(file);
     }
   }
   const double seconds_write = progress.end();
@@ -466,10 +478,10 @@ std::string backend_help() {
 CLI::Validator volume_mesh_extension() {
   return CLI::Validator(
       [](std::string& path) -> std::string {
-        if (io::is_volume_mesh_path(path)) return {};
-        return "unknown volume mesh extension in '" + path + "' (supported: .vtu, .msh, .mesh)";
+        if (io::is_volume_mesh_path(path) || io::is_partitioned_volume_path(path)) return {};
+        return "unknown volume mesh extension in '" + path + "' (supported: .vtu, .msh, .mesh, .pvtu)";
       },
-      "FILE.{vtu,msh,mesh}");
+      "FILE.{vtu,msh,mesh,pvtu}");
 }
 
 }  // namespace
@@ -481,8 +493,9 @@ void add_volume_command(CLI::App& app, std::function<int()>& selected) {
       "the solvent up to an outer boundary (2) and buried cavities (3), the surface kept exactly");
   command->footer(
       "Outputs by extension: .vtu (VTK, with NAME.boundary.vtp of the boundary triangles; "
-      "NAME.boundary.vtu with --order 2), .msh (Gmsh 4.1 with physical groups), .mesh (MEDIT); -o may be "
-      "repeated.\n"
+      "NAME.boundary.vtu with --order 2), .msh (Gmsh 4.1 with physical groups), .mesh (MEDIT), .pvtu (VTK "
+      "parallel UnstructuredGrid: --pieces pieces as NAME_pieces/NAME_K.vtu with their points' global_id, "
+      "and the whole boundary file); -o may be repeated.\n"
       "Example: skinmesh volume 2lzt.pqr -o 2lzt.vtu -o 2lzt.msh --report 2lzt.json");
   auto options = std::make_shared<VolumeOptions>();
   command->add_option("-o,--output", options->outputs, "Volume mesh file(s); the extension picks the format")
@@ -501,10 +514,15 @@ void add_volume_command(CLI::App& app, std::function<int()>& selected) {
   command->add_flag("--keep-failed", options->keep_failed,
                     "Write a mesh that fails its own checks (surface not kept, a tet of volume <= 0, an invalid "
                     "curved tet) as NAME.failed.EXT; the exit code is 4 either way");
+  command->add_option("--pieces", options->pieces,
+                      "Pieces of a .pvtu output (default " + std::to_string(kDefaultPieces) +
+                          "): slabs of equal tet counts along the mesh's longest axis")
+      ->check(pieces_range());
   add_common_options(*command, options->common);
   command->callback([command, options, &selected] {
     check_common(options->common);
     check_backend_options(*command, options->common.backend);
+    check_partitioned_outputs(options->outputs, options->pieces, io::is_partitioned_volume_path, ".pvtu");
     std::vector<NamedPath> outputs;
     for (const std::string& path : options->outputs) outputs.push_back({"--output", path});
     if (!options->common.report_path.empty()) outputs.push_back({"--report", options->common.report_path});

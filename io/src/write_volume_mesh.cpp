@@ -111,6 +111,8 @@ bool is_volume_mesh_path(const std::string& path) {
   return std::find(known.begin(), known.end(), extension) != known.end();
 }
 
+bool is_partitioned_volume_path(const std::string& path) { return lower_extension(path) == ".pvtu"; }
+
 std::vector<std::string> write_volume_mesh(const std::string& path, const TetMeshData& mesh) {
   const std::string extension = lower_extension(path);
   if (extension == ".vtu") {

@@ -84,6 +84,8 @@ void write_medit(const std::string& path, const TetMeshData& mesh);
 // The extensions write_volume_mesh understands: ".vtu", ".msh", ".mesh".
 const std::vector<std::string>& volume_mesh_extensions();
 bool is_volume_mesh_path(const std::string& path);
+// True when the path's extension (any case) is .pvtu (write_partitioned_vtu).
+bool is_partitioned_volume_path(const std::string& path);
 
 // Writes by extension (case-insensitive); a .vtu also writes its boundary file
 // (boundary_path_for; both or neither appear). Returns the
