@@ -26,6 +26,7 @@
 
 #include "cli_checks.hpp"
 #include "huge_pages.hpp"
+#include "mesh_pieces.hpp"
 #include "mesher_options.hpp"
 #include "molecule_input.hpp"
 #include "output_paths.hpp"
@@ -340,6 +341,7 @@ struct SurfaceOptions {
   bool skip_self_intersection = false;  // --no-self-intersection-check
   bool force = false;  // --force: mesh even when the size estimate is above its bound (size_guard.hpp)
   bool keep_failed = false;  // --keep-failed: write a mesh that fails its checks, as NAME.failed.EXT
+  int pieces = 0;  // --pieces of a .pvtp output; 0 when not given (then kDefaultPieces)
 };
 
 
@@ -405,16 +407,42 @@ bool mesh_is_sound(const SurfaceReport& r) {
 
 // --- the pipeline ---
 
-skinmesh::io::TriangleMeshData triangle_mesh_data(const skinmesh::surface::SurfaceMesh& mesh) {
-  skinmesh::io::TriangleMeshData data;
-  data.vertices.reserve(mesh.vertices.size());
-  for (const Vec3& p : mesh.vertices) data.vertices.push_back({p.x(), p.y(), p.z()});
-  data.normals.reserve(mesh.normals.size());
-  for (const Vec3& n : mesh.normals) data.normals.push_back({n.x(), n.y(), n.z()});
-  data.local_length_scale = mesh.local_length_scale;
-  data.triangles = mesh.triangles;
-  data.shell = mesh.triangle_shell;
-  return data;
+// The mesher's mesh as the writers read it, in place: Eigen's Vector3d is three packed doubles
+// and std::array<int, 3> three ints, so each vector is one flat run of numbers.
+skinmesh::io::TriangleMeshView surface_mesh_view(const skinmesh::surface::SurfaceMesh& mesh) {
+  static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
+  static_assert(sizeof(std::array<int, 3>) == 3 * sizeof(int), "a triangle must be three packed ints");
+  const std::size_t n = mesh.vertices.size();
+  if ((!mesh.normals.empty() && mesh.normals.size() != n) ||
+      (!mesh.local_length_scale.empty() && mesh.local_length_scale.size() != n) ||
+      (!mesh.triangle_shell.empty() && mesh.triangle_shell.size() != mesh.triangles.size())) {
+    throw std::logic_error("surface mesh: a per-vertex or per-triangle array of the wrong size");
+  }
+  skinmesh::io::TriangleMeshView view;
+  view.vertex_count = n;
+  view.xyz = n == 0 ? nullptr : mesh.vertices[0].data();
+  view.triangle_count = mesh.triangles.size();
+  view.triangles = mesh.triangles.empty() ? nullptr : mesh.triangles[0].data();
+  view.normals = mesh.normals.empty() ? nullptr : mesh.normals[0].data();
+  view.local_length_scale = mesh.local_length_scale.empty() ? nullptr : mesh.local_length_scale.data();
+  view.shell = mesh.triangle_shell.empty() ? nullptr : mesh.triangle_shell.data();
+  return view;
+}
+
+// The number of pieces of a .pvtp output: --pieces, or kDefaultPieces when not given.
+int output_pieces(const SurfaceOptions& options) {
+  return options.pieces == 0 ? skinmesh::apps::kDefaultPieces : options.pieces;
+}
+
+// A .pvtp in slabs of equal triangle counts (mesh_pieces.hpp), any other format whole.
+void write_mesh(const std::string& path, const skinmesh::surface::SurfaceMesh& mesh, const SurfaceOptions& options) {
+  const skinmesh::io::TriangleMeshView view = surface_mesh_view(mesh);
+  if (skinmesh::io::is_partitioned_surface_path(path)) {
+    const int pieces = output_pieces(options);
+    skinmesh::io::write_partitioned_vtp(path, view, skinmesh::apps::slab_pieces(view, pieces), pieces);
+  } else {
+    skinmesh::io::write_surface_mesh(path, view);
+  }
 }
 
 // Progress of the mesher on the open "meshing" line: the samples so far and the part (shell, or
@@ -498,7 +526,7 @@ SurfaceReport make_surface_report(const SurfaceOptions& options, Progress& progr
   if (report.checks_passed || options.keep_failed) {
     report.mesh_file = report.checks_passed ? options.mesh_path : skinmesh::apps::failed_output_path(options.mesh_path);
     progress.begin("writing " + report.mesh_file);
-    skinmesh::io::write_surface_mesh(report.mesh_file, triangle_mesh_data(mesh));
+    write_mesh(report.mesh_file, mesh, options);
     report.seconds.write = progress.end();
   }
 
@@ -575,6 +603,7 @@ Json surface_options_json(const SurfaceOptions& o) {
   j["report"] = o.report_path;
   j["self_intersection_check"] = !o.skip_self_intersection;
   j["keep_failed"] = o.keep_failed;
+  j["pieces"] = skinmesh::io::is_partitioned_surface_path(o.mesh_path) ? Json(output_pieces(o)) : Json(nullptr);
   return j;
 }
 
@@ -763,16 +792,18 @@ int run_surface(const SurfaceOptions& options) {
 CLI::Validator surface_mesh_extension() {
   return CLI::Validator(
       [](std::string& path) -> std::string {
-        if (skinmesh::io::is_surface_mesh_path(path)) return {};
+        if (skinmesh::io::is_surface_mesh_path(path) || skinmesh::io::is_partitioned_surface_path(path)) return {};
         std::string list;
         for (const std::string& e : skinmesh::io::surface_mesh_extensions()) list += (list.empty() ? "" : ", ") + e;
-        return "unknown surface mesh extension in '" + path + "' (supported: " + list + ")";
+        return "unknown surface mesh extension in '" + path + "' (supported: " + list + ", .pvtp)";
       },
-      "FILE.{off,ply,stl,obj,vtp}");
+      "FILE.{off,ply,stl,obj,vtp,pvtp}");
 }
 
 void check_surface_options(const SurfaceOptions& options) {
   skinmesh::apps::check_mesher_options(options.rub);
+  skinmesh::apps::check_partitioned_outputs({options.mesh_path}, options.pieces,
+                                            skinmesh::io::is_partitioned_surface_path, ".pvtp");
   std::vector<skinmesh::apps::NamedPath> outputs = {{"--output", options.mesh_path}};
   if (!options.report_path.empty()) outputs.push_back({"--report", options.report_path});
   skinmesh::apps::check_output_paths({{"MOLECULE", options.input.path}}, outputs);
@@ -784,6 +815,10 @@ void add_surface_options(CLI::App& command, SurfaceOptions& options) {
       ->check(surface_mesh_extension());
   skinmesh::apps::add_mesher_options(command, options.rub);
   skinmesh::apps::add_block_options(command, options.rub);
+  command.add_option("--pieces", options.pieces,
+                     "Pieces of a .pvtp output (default " + std::to_string(skinmesh::apps::kDefaultPieces) +
+                         "): slabs of equal triangle counts along the mesh's longest axis")
+      ->check(skinmesh::apps::pieces_range());
   command.add_option("--report", options.report_path, "Also write the report as JSON to this file");
   command.add_flag("--no-self-intersection-check", options.skip_self_intersection,
                    "Skip the exact self-intersection test of the mesh (it takes a while on large meshes)");
@@ -801,7 +836,8 @@ void add_surface_command(CLI::App& app, Runner& selected) {
       "writes the mesh and prints its quality report");
   command->footer(
       "Formats: .off, .ply (binary), .stl (binary), .obj, .vtp (VTK XML with point data normal, "
-      "local_length_scale and cell data shell). Lengths in Angstrom.\n"
+      "local_length_scale and cell data shell), .pvtp (VTK parallel PolyData: --pieces pieces as "
+      "NAME_pieces/NAME_K.vtp, each with its own vertices and their global_id). Lengths in Angstrom.\n"
       "Exit code 4: the mesh fails its own checks (not closed, not manifold, topology other than the "
       "skin's, self-intersecting); it is then not written unless --keep-failed.\n"
       "Example: skinmesh surface 2lzt.pqr -o 2lzt.vtp --report 2lzt.json");
