@@ -18,3 +18,8 @@ target_compile_options(skinmesh_surface PRIVATE -ffp-contract=off)
 target_include_directories(skinmesh_surface PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(skinmesh_surface PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL tsl::robin_map skinmesh_grid skinmesh_warnings)
+# The quality checks run in parallel with TBB when it is there, sequentially otherwise.
+if(TARGET TBB::tbb)
+  target_link_libraries(skinmesh_surface PRIVATE TBB::tbb)
+  target_compile_definitions(skinmesh_surface PRIVATE SKINMESH_WITH_TBB)
+endif()

@@ -1,10 +1,12 @@
-// Surface mesh quality: combinatorics from sorted edge uses and per-vertex links, geometry from
-// one pass over the triangles, self-intersection through CGAL's Polygon_mesh_processing.
+// Surface mesh quality: combinatorics from the star of each vertex (its incident triangles), in
+// parallel over the vertices; geometry from one pass over the triangles whose sums run in
+// triangle order; self-intersection through CGAL's Polygon_mesh_processing.
 #include "skinmesh/surface/surface_quality.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -18,6 +20,11 @@
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
 
+#ifdef SKINMESH_WITH_TBB
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#endif
+
 namespace skinmesh::surface {
 
 namespace {
@@ -26,13 +33,30 @@ using Triangle = std::array<int, 3>;
 
 constexpr double kDegreesPerRadian = 180.0 / 3.14159265358979323846;
 
+// Runs body(begin, end) on pieces of [0, n) of about `grain` items, in parallel when SkinMesh
+// was built with TBB. Every caller combines the pieces' results independently of their order.
+template <class Body>
+void for_each_range(std::size_t n, std::size_t grain, const Body& body) {
+#ifdef SKINMESH_WITH_TBB
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
+                    [&body](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); });
+#else
+  (void)grain;
+  if (n > 0) body(std::size_t{0}, n);
+#endif
+}
+
 // ---------------------------------------------------------------------------------------------
 // Combinatorics
 
 // Union-find over integer ids, for connected pieces and vertex links.
 class DisjointSets {
  public:
-  explicit DisjointSets(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
+  explicit DisjointSets(std::size_t n = 0) { reset(n); }
+  void reset(std::size_t n) {
+    parent_.resize(n);
+    std::iota(parent_.begin(), parent_.end(), 0);
+  }
   std::size_t find(std::size_t i) {
     while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];  // path halving
     return i;
@@ -43,115 +67,94 @@ class DisjointSets {
   std::vector<std::size_t> parent_;
 };
 
-// One use of an undirected edge {lo, hi} by a triangle; forward when the triangle runs lo -> hi.
-struct EdgeUse {
-  int lo, hi;
-  bool forward;
-  bool operator<(const EdgeUse& o) const { return lo != o.lo ? lo < o.lo : hi < o.hi; }
-  bool same_edge(const EdgeUse& o) const { return lo == o.lo && hi == o.hi; }
-};
-
-std::vector<EdgeUse> sorted_edge_uses(const std::vector<Triangle>& triangles) {
-  std::vector<EdgeUse> uses;
-  uses.reserve(3 * triangles.size());
-  for (const Triangle& t : triangles) {
-    for (int i = 0; i < 3; ++i) {
-      const int from = t[i], to = t[(i + 1) % 3];
-      uses.push_back({std::min(from, to), std::max(from, to), from < to});
-    }
-  }
-  std::sort(uses.begin(), uses.end());
-  return uses;
-}
-
-// Counts edges and classifies each by how many triangles use it, and in which directions.
-void count_edges(const std::vector<Triangle>& triangles, MeshTopologyFigures& figures) {
-  const std::vector<EdgeUse> uses = sorted_edge_uses(triangles);
-  for (std::size_t begin = 0; begin < uses.size();) {
-    std::size_t end = begin;
-    std::size_t forward = 0;
-    for (; end < uses.size() && uses[end].same_edge(uses[begin]); ++end) forward += uses[end].forward;
-    const std::size_t count = end - begin;
-    ++figures.edges;
-    if (count == 1) ++figures.boundary_edges;
-    if (count > 2) ++figures.non_manifold_edges;
-    if (count >= 2 && 2 * forward != count) ++figures.misoriented_edges;
-    begin = end;
-  }
-}
-
 std::size_t index_bound(const std::vector<Triangle>& triangles) {
   int largest = -1;
   for (const Triangle& t : triangles) largest = std::max({largest, t[0], t[1], t[2]});
   return static_cast<std::size_t>(largest + 1);
 }
 
-// Distinct vertices and connected pieces (triangles sharing a vertex belong to one piece).
-void count_vertices_and_pieces(const std::vector<Triangle>& triangles, MeshTopologyFigures& figures) {
-  const std::size_t n = index_bound(triangles);
-  std::vector<bool> used(n, false);
-  DisjointSets pieces(n);
+// The triangles around each vertex as compressed rows: for the corner at v, the other two
+// corners in the triangle's order, the edge of v's link opposite to it. The triangle runs
+// v -> first -> second, so it uses edge {v, first} leaving v and edge {v, second} entering v.
+struct VertexStars {
+  std::vector<std::size_t> row;  // vertex v's entries are opposite[row[v] .. row[v + 1])
+  std::vector<std::pair<int, int>> opposite;
+};
+
+VertexStars vertex_stars(const std::vector<Triangle>& triangles, std::size_t n) {
+  VertexStars stars;
+  stars.row.assign(n + 1, 0);
   for (const Triangle& t : triangles) {
-    for (const int v : t) used[v] = true;
-    pieces.unite(t[0], t[1]);
-    pieces.unite(t[0], t[2]);
+    for (const int v : t) ++stars.row[v + 1];
   }
-  for (std::size_t v = 0; v < n; ++v) {
-    if (!used[v]) continue;
-    ++figures.vertices;
-    if (pieces.find(v) == v) ++figures.components;
+  std::partial_sum(stars.row.begin(), stars.row.end(), stars.row.begin());
+  stars.opposite.resize(stars.row[n]);
+  std::vector<std::size_t> fill(stars.row.begin(), stars.row.end() - 1);
+  for (const Triangle& t : triangles) {
+    for (int i = 0; i < 3; ++i) stars.opposite[fill[t[i]]++] = {t[(i + 1) % 3], t[(i + 2) % 3]};
   }
+  return stars;
 }
 
-// The link of a vertex: for each triangle around it, the edge opposite to it. The triangles form
-// one fan (a path) or one closed umbrella (a cycle) exactly when the link is one path or cycle.
-bool link_is_path_or_cycle(const std::vector<std::pair<int, int>>& link) {
-  std::vector<int> ends;
-  ends.reserve(2 * link.size());
-  for (const auto& [a, b] : link) {
-    ends.push_back(a);
-    ends.push_back(b);
+// What the star of one vertex v says: the edges {v, w} with w >= v (each edge is counted at its
+// lower end, where all its uses show) and whether the triangles around v form one fan (the link
+// is one path) or one closed umbrella (one cycle).
+struct StarFigures {
+  bool used = false;
+  bool manifold = true;
+  std::uint32_t edges = 0, boundary_edges = 0, non_manifold_edges = 0, misoriented_edges = 0;
+};
+
+// Scratch space of star_figures, kept from one vertex to the next.
+struct LinkScratch {
+  std::vector<int> ends, degree, leaving;
+  DisjointSets parts;
+};
+
+StarFigures star_figures(int v, const std::pair<int, int>* begin, const std::pair<int, int>* end,
+                         LinkScratch& s) {
+  s.ends.clear();
+  for (const auto* e = begin; e != end; ++e) {
+    s.ends.push_back(e->first);
+    s.ends.push_back(e->second);
   }
-  std::sort(ends.begin(), ends.end());
-  ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
-  const auto local = [&ends](int v) {
-    return static_cast<std::size_t>(std::lower_bound(ends.begin(), ends.end(), v) - ends.begin());
+  std::sort(s.ends.begin(), s.ends.end());
+  s.ends.erase(std::unique(s.ends.begin(), s.ends.end()), s.ends.end());
+  const auto local = [&s](int w) {
+    return static_cast<std::size_t>(std::lower_bound(s.ends.begin(), s.ends.end(), w) - s.ends.begin());
   };
-  std::vector<int> degree(ends.size(), 0);
-  DisjointSets parts(ends.size());
-  for (const auto& [a, b] : link) {
-    ++degree[local(a)];
-    ++degree[local(b)];
-    parts.unite(local(a), local(b));
+  const std::size_t m = s.ends.size();
+  s.degree.assign(m, 0);
+  s.leaving.assign(m, 0);
+  s.parts.reset(m);
+  for (const auto* e = begin; e != end; ++e) {
+    const std::size_t a = local(e->first), b = local(e->second);
+    ++s.degree[a];
+    ++s.degree[b];
+    ++s.leaving[a];
+    s.parts.unite(a, b);
   }
+  StarFigures f;
+  f.used = begin != end;
   std::size_t roots = 0, path_ends = 0;
-  for (std::size_t i = 0; i < ends.size(); ++i) {
-    if (degree[i] > 2) return false;
-    if (degree[i] == 1) ++path_ends;
-    if (parts.find(i) == i) ++roots;
+  for (std::size_t i = 0; i < m; ++i) {
+    if (s.degree[i] > 2) f.manifold = false;
+    if (s.degree[i] == 1) ++path_ends;
+    if (s.parts.find(i) == i) ++roots;
+    const int w = s.ends[i];
+    if (w < v) continue;
+    // Edge {v, w} is used by the triangles leaving v towards w (forward, v being the lower end)
+    // and those entering v from w. A triangle with a repeated corner v has a self-edge {v, v}
+    // whose every use shows once leaving and once entering, and never runs forward.
+    const int uses = w == v ? s.leaving[i] : s.degree[i];
+    const int forward = w == v ? 0 : s.leaving[i];
+    ++f.edges;
+    if (uses == 1) ++f.boundary_edges;
+    if (uses > 2) ++f.non_manifold_edges;
+    if (uses >= 2 && 2 * forward != uses) ++f.misoriented_edges;
   }
-  return roots == 1 && (path_ends == 0 || path_ends == 2);
-}
-
-void count_non_manifold_vertices(const std::vector<Triangle>& triangles, MeshTopologyFigures& figures) {
-  // Incident triangles per vertex, as compressed rows (counting sort by vertex).
-  const std::size_t n = index_bound(triangles);
-  std::vector<std::size_t> row(n + 1, 0);
-  for (const Triangle& t : triangles) {
-    for (const int v : t) ++row[v + 1];
-  }
-  std::partial_sum(row.begin(), row.end(), row.begin());
-  std::vector<std::pair<int, int>> opposite(row[n]);
-  std::vector<std::size_t> fill(row.begin(), row.end() - 1);
-  for (const Triangle& t : triangles) {
-    for (int i = 0; i < 3; ++i) opposite[fill[t[i]]++] = {t[(i + 1) % 3], t[(i + 2) % 3]};
-  }
-  std::vector<std::pair<int, int>> link;
-  for (std::size_t v = 0; v < n; ++v) {
-    if (row[v] == row[v + 1]) continue;
-    link.assign(opposite.begin() + row[v], opposite.begin() + row[v + 1]);
-    if (!link_is_path_or_cycle(link)) ++figures.non_manifold_vertices;
-  }
+  f.manifold = f.manifold && roots == 1 && (path_ends == 0 || path_ends == 2);
+  return f;
 }
 
 void set_flags_and_genus(MeshTopologyFigures& f) {
@@ -169,6 +172,58 @@ void set_flags_and_genus(MeshTopologyFigures& f) {
   }
 }
 
+// Adds the counts of one part to those of the whole (flags and genus are set afterwards).
+void add_counts(const MeshTopologyFigures& part, MeshTopologyFigures& whole) {
+  whole.vertices += part.vertices;
+  whole.edges += part.edges;
+  whole.triangles += part.triangles;
+  whole.components += part.components;
+  whole.boundary_edges += part.boundary_edges;
+  whole.non_manifold_edges += part.non_manifold_edges;
+  whole.non_manifold_vertices += part.non_manifold_vertices;
+  whole.misoriented_edges += part.misoriented_edges;
+}
+
+// Topology figures of the triangles per group of vertices, group[v] in [0, groups); all vertices
+// are in group 0 when group is empty. The three corners of a triangle must be in one group: then
+// every vertex, edge and connected piece is in one group, and a group's figures are those of its
+// triangles alone.
+std::vector<MeshTopologyFigures> grouped_topology(const std::vector<Triangle>& triangles,
+                                                  const std::vector<int>& group, std::size_t groups) {
+  const auto group_of = [&group](std::size_t v) { return group.empty() ? 0 : group[v]; };
+  const std::size_t n = index_bound(triangles);
+  const VertexStars stars = vertex_stars(triangles, n);
+  std::vector<StarFigures> star(n);
+  for_each_range(n, 4096, [&](std::size_t first, std::size_t last) {
+    LinkScratch scratch;
+    for (std::size_t v = first; v < last; ++v) {
+      star[v] = star_figures(static_cast<int>(v), stars.opposite.data() + stars.row[v],
+                             stars.opposite.data() + stars.row[v + 1], scratch);
+    }
+  });
+  DisjointSets pieces(n);
+  for (const Triangle& t : triangles) {
+    pieces.unite(t[0], t[1]);
+    pieces.unite(t[0], t[2]);
+  }
+  std::vector<MeshTopologyFigures> figures(groups);
+  for (const Triangle& t : triangles) ++figures[group_of(t[0])].triangles;
+  for (std::size_t v = 0; v < n; ++v) {
+    const StarFigures& s = star[v];
+    if (!s.used) continue;
+    MeshTopologyFigures& f = figures[group_of(v)];
+    ++f.vertices;
+    if (pieces.find(v) == v) ++f.components;
+    if (!s.manifold) ++f.non_manifold_vertices;
+    f.edges += s.edges;
+    f.boundary_edges += s.boundary_edges;
+    f.non_manifold_edges += s.non_manifold_edges;
+    f.misoriented_edges += s.misoriented_edges;
+  }
+  for (MeshTopologyFigures& f : figures) set_flags_and_genus(f);
+  return figures;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Geometry
 
@@ -176,6 +231,7 @@ struct TriangleShape {
   std::array<double, 3> angles;  // degrees, at the three corners
   double shortest_edge, longest_edge;
   double twice_area;
+  double cone_volume;  // signed volume of the cone from the volume origin
 };
 
 // Angle between u and v by atan2(|u x v|, u . v): accurate also near 0 and 180 degrees.
@@ -183,6 +239,7 @@ double angle_degrees(const Vec3& u, const Vec3& v) {
   return std::atan2(u.cross(v).norm(), u.dot(v)) * kDegreesPerRadian;
 }
 
+// The corners are relative to the volume origin.
 TriangleShape triangle_shape(const Vec3& a, const Vec3& b, const Vec3& c) {
   TriangleShape shape;
   shape.angles = {angle_degrees(b - a, c - a), angle_degrees(c - b, a - b), angle_degrees(a - c, b - c)};
@@ -190,6 +247,7 @@ TriangleShape triangle_shape(const Vec3& a, const Vec3& b, const Vec3& c) {
   shape.shortest_edge = std::min({ab, bc, ca});
   shape.longest_edge = std::max({ab, bc, ca});
   shape.twice_area = (b - a).cross(c - a).norm();
+  shape.cone_volume = a.dot(b.cross(c)) / 6.0;  // divergence theorem
   return shape;
 }
 
@@ -275,27 +333,61 @@ std::size_t shell_count(const SurfaceMesh& mesh) {
   return count;
 }
 
-void add_shell_topology(const SurfaceMesh& mesh, SurfaceQuality& q) {
-  std::vector<std::vector<Triangle>> by_shell(q.shells.size());
+// The shell of each vertex (-1 when unused), or nothing when a vertex is in two shells.
+std::vector<int> vertex_shells(const SurfaceMesh& mesh) {
+  std::vector<int> shell(mesh.vertices.size(), -1);
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-    by_shell[triangle_shell(mesh, t)].push_back(mesh.triangles[t]);
+    for (const int v : mesh.triangles[t]) {
+      if (shell[v] >= 0 && shell[v] != triangle_shell(mesh, t)) return {};
+      shell[v] = triangle_shell(mesh, t);
+    }
   }
-  for (std::size_t s = 0; s < q.shells.size(); ++s) q.shells[s].topology = mesh_topology(by_shell[s]);
+  return shell;
 }
 
+// Shells that share no vertex are the groups of one pass over all triangles, and the whole
+// mesh is their sum; shells that touch need a pass each and one over all triangles.
+void add_topology(const SurfaceMesh& mesh, SurfaceQuality& q) {
+  const std::vector<int> shell_of = vertex_shells(mesh);
+  if (shell_of.empty()) {
+    std::vector<std::vector<Triangle>> by_shell(q.shells.size());
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+      by_shell[triangle_shell(mesh, t)].push_back(mesh.triangles[t]);
+    }
+    for (std::size_t s = 0; s < q.shells.size(); ++s) q.shells[s].topology = mesh_topology(by_shell[s]);
+    q.topology = mesh_topology(mesh.triangles);
+    return;
+  }
+  const std::vector<MeshTopologyFigures> figures = grouped_topology(mesh.triangles, shell_of, q.shells.size());
+  for (std::size_t s = 0; s < q.shells.size(); ++s) {
+    q.shells[s].topology = figures[s];
+    add_counts(figures[s], q.topology);
+  }
+  set_flags_and_genus(q.topology);
+}
+
+// The shapes are computed in parallel, a batch at a time; the sums run in triangle order, so
+// they are those of one sequential pass whatever the number of threads.
 void add_geometry(const SurfaceMesh& mesh, SurfaceQuality& q) {
+  constexpr std::size_t kBatch = std::size_t{1} << 18;
   const Vec3 origin = volume_origin(mesh.vertices);
   AngleTally tally;
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-    const Triangle& tri = mesh.triangles[t];
-    const Vec3 a = mesh.vertices[tri[0]] - origin;
-    const Vec3 b = mesh.vertices[tri[1]] - origin;
-    const Vec3 c = mesh.vertices[tri[2]] - origin;
-    const TriangleShape shape = triangle_shape(a, b, c);
-    add_shape(shape, tally, q);
-    ShellQuality& shell = q.shells[triangle_shell(mesh, t)];
-    shell.area += 0.5 * shape.twice_area;
-    shell.volume += a.dot(b.cross(c)) / 6.0;  // divergence theorem: the cone from the origin
+  std::vector<TriangleShape> shapes;
+  for (std::size_t first = 0; first < mesh.triangles.size(); first += kBatch) {
+    shapes.resize(std::min(kBatch, mesh.triangles.size() - first));
+    for_each_range(shapes.size(), 2048, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) {
+        const Triangle& tri = mesh.triangles[first + i];
+        shapes[i] = triangle_shape(mesh.vertices[tri[0]] - origin, mesh.vertices[tri[1]] - origin,
+                                   mesh.vertices[tri[2]] - origin);
+      }
+    });
+    for (std::size_t i = 0; i < shapes.size(); ++i) {
+      add_shape(shapes[i], tally, q);
+      ShellQuality& shell = q.shells[triangle_shell(mesh, first + i)];
+      shell.area += 0.5 * shapes[i].twice_area;
+      shell.volume += shapes[i].cone_volume;
+    }
   }
   finish_angles(tally, mesh.triangles.size(), q);
   for (const ShellQuality& shell : q.shells) {
@@ -357,13 +449,7 @@ MeshTopologyFigures mesh_topology(const std::vector<std::array<int, 3>>& triangl
   for (const Triangle& t : triangles) {
     if (std::min({t[0], t[1], t[2]}) < 0) throw std::invalid_argument("mesh_topology: negative vertex index");
   }
-  MeshTopologyFigures figures;
-  figures.triangles = triangles.size();
-  count_edges(triangles, figures);
-  count_vertices_and_pieces(triangles, figures);
-  count_non_manifold_vertices(triangles, figures);
-  set_flags_and_genus(figures);
-  return figures;
+  return grouped_topology(triangles, {}, 1).front();
 }
 
 SurfaceQuality surface_quality(const SurfaceMesh& mesh) {
@@ -373,8 +459,7 @@ SurfaceQuality surface_quality(const SurfaceMesh& mesh) {
   q.unused_vertices = count_unused_vertices(mesh);
   q.shells.resize(shell_count(mesh));
   for (std::size_t s = 0; s < q.shells.size(); ++s) q.shells[s].shell = static_cast<int>(s);
-  add_shell_topology(mesh, q);
-  q.topology = mesh_topology(mesh.triangles);
+  add_topology(mesh, q);
   add_geometry(mesh, q);
   return q;
 }
