@@ -1,9 +1,11 @@
 // Surface mesh quality: combinatorics from the star of each vertex (its incident triangles), in
 // parallel over the vertices; geometry from one pass over the triangles whose sums run in
-// triangle order; self-intersection through CGAL's Polygon_mesh_processing.
+// triangle order; self-intersection by spatial blocks whose candidate pairs CGAL's exact
+// predicates decide, or through CGAL's Polygon_mesh_processing when the mesh is no manifold.
 #include "skinmesh/surface/surface_quality.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -19,6 +21,7 @@
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
+#include <CGAL/box_intersection_d.h>
 
 #ifdef SKINMESH_WITH_TBB
 #include <tbb/blocked_range.h>
@@ -443,6 +446,195 @@ CgalMesh build_split_mesh(const SurfaceMesh& mesh) {
   return out;
 }
 
+// The whole test through CGAL's Surface_mesh (after the repeated-corner check).
+bool surface_mesh_self_intersects(const SurfaceMesh& mesh) {
+  CgalMesh cgal_mesh;
+  if (!build_manifold_mesh(mesh, cgal_mesh)) cgal_mesh = build_split_mesh(mesh);
+  return CGAL::Polygon_mesh_processing::does_self_intersect(cgal_mesh);
+}
+
+Point point(const SurfaceMesh& mesh, int v) {
+  const Vec3& p = mesh.vertices[v];
+  return Point(p.x(), p.y(), p.z());
+}
+
+// Whether two distinct non-degenerate triangles of an oriented manifold intersect other than in
+// what they share, decided as CGAL's does_self_intersect decides two faces of a Surface_mesh;
+// in an oriented manifold, triangles with two corners in common are the two faces of that edge.
+bool triangles_intersect(const SurfaceMesh& mesh, const Triangle& f, const Triangle& g) {
+  const std::array<Point, 3> p = {point(mesh, f[0]), point(mesh, f[1]), point(mesh, f[2])};
+  const std::array<Point, 3> q = {point(mesh, g[0]), point(mesh, g[1]), point(mesh, g[2])};
+  std::array<int, 3> in_g{};  // where f's corner is in g, or -1
+  int shared = 0;
+  for (int i = 0; i < 3; ++i) {
+    in_g[i] = static_cast<int>(std::find(g.begin(), g.end(), f[i]) - g.begin());
+    if (in_g[i] == 3) in_g[i] = -1;
+    shared += in_g[i] >= 0;
+  }
+  if (shared >= 2) {
+    // Sharing an edge (the first of f's; when all corners are shared, every edge gives the same
+    // answer), they intersect only when coplanar and folded onto each other: both apexes on the
+    // same side of the edge.
+    for (int i = 0; i < 3; ++i) {
+      const int j = (i + 1) % 3;
+      if (in_g[i] < 0 || in_g[j] < 0) continue;
+      const Point& apex_f = p[(i + 2) % 3];
+      const Point& apex_g = q[3 - in_g[i] - in_g[j]];
+      return CGAL::coplanar(p[i], p[j], apex_f, apex_g) &&
+             CGAL::coplanar_orientation(p[i], p[j], apex_f, apex_g) == CGAL::POSITIVE;
+    }
+  }
+  const Kernel::Triangle_3 tf(p[0], p[1], p[2]), tg(q[0], q[1], q[2]);
+  if (shared == 1) {
+    // Sharing one corner, they intersect when the edge of one opposite to it meets the other.
+    const int i = static_cast<int>(std::find_if(in_g.begin(), in_g.end(), [](int k) { return k >= 0; }) -
+                                   in_g.begin());
+    const int j = in_g[i];
+    const Kernel::Segment_3 sf(p[(i + 1) % 3], p[(i + 2) % 3]), sg(q[(j + 1) % 3], q[(j + 2) % 3]);
+    return CGAL::do_intersect(tf, sg) || CGAL::do_intersect(tg, sf);
+  }
+  return CGAL::do_intersect(tf, tg);
+}
+
+bool any_collinear_triangle(const SurfaceMesh& mesh) {
+  std::atomic<bool> found{false};
+  for_each_range(mesh.triangles.size(), 1 << 14, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t t = begin; t < end && !found.load(std::memory_order_relaxed); ++t) {
+      const Triangle& tri = mesh.triangles[t];
+      if (CGAL::collinear(point(mesh, tri[0]), point(mesh, tri[1]), point(mesh, tri[2]))) found = true;
+    }
+  });
+  return found;
+}
+
+CGAL::Bbox_3 triangle_box(const SurfaceMesh& mesh, const Triangle& t) {
+  return point(mesh, t[0]).bbox() + point(mesh, t[1]).bbox() + point(mesh, t[2]).bbox();
+}
+
+// A uniform grid of cubic blocks over the triangles' bounding box, a few typical triangles
+// across: CGAL's box intersection scans its boxes along one axis, so it is fastest on small
+// sets, and the blocks make plenty of independent tasks.
+class BlockGrid {
+ public:
+  explicit BlockGrid(const SurfaceMesh& mesh) {
+    CGAL::Bbox_3 all;
+    double extents = 0.0;
+    for (const Triangle& t : mesh.triangles) {
+      const CGAL::Bbox_3 box = triangle_box(mesh, t);
+      all += box;
+      extents += std::max({box.xmax() - box.xmin(), box.ymax() - box.ymin(), box.zmax() - box.zmin()});
+    }
+    const double typical = extents / static_cast<double>(std::max<std::size_t>(mesh.triangles.size(), 1));
+    const double widest = std::max({all.xmax() - all.xmin(), all.ymax() - all.ymin(), all.zmax() - all.zmin()});
+    // At most kMaxAcross blocks along an axis bound the block count for any triangle size.
+    side_ = std::max({kTrianglesAcross * typical, widest / kMaxAcross, std::numeric_limits<double>::min()});
+    for (int a = 0; a < 3; ++a) {
+      low_[a] = all.min(a);
+      dims_[a] = 1 + axis_block(a, all.max(a));
+    }
+  }
+  std::size_t size() const { return static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2]; }
+  // The block of the point with the given coordinates.
+  std::size_t block(const std::array<double, 3>& x) const {
+    return (static_cast<std::size_t>(axis_block(2, x[2])) * dims_[1] + axis_block(1, x[1])) * dims_[0] +
+           axis_block(0, x[0]);
+  }
+  // Calls fn(block) for each block the box overlaps.
+  template <class Fn>
+  void for_each_block(const CGAL::Bbox_3& box, const Fn& fn) const {
+    for (int k = axis_block(2, box.zmin()); k <= axis_block(2, box.zmax()); ++k) {
+      for (int j = axis_block(1, box.ymin()); j <= axis_block(1, box.ymax()); ++j) {
+        for (int i = axis_block(0, box.xmin()); i <= axis_block(0, box.xmax()); ++i) {
+          fn((static_cast<std::size_t>(k) * dims_[1] + j) * dims_[0] + i);
+        }
+      }
+    }
+  }
+
+ private:
+  static constexpr double kTrianglesAcross = 8.0;
+  static constexpr double kMaxAcross = 128.0;
+  // Monotone in x, so a point inside a box is in one of the box's blocks.
+  int axis_block(int a, double x) const {
+    const double cell = std::floor((x - low_[a]) / side_);
+    return cell > 0.0 ? static_cast<int>(std::min(cell, kMaxAcross)) : 0;  // NaN to block 0
+  }
+  std::array<double, 3> low_{};
+  std::array<int, 3> dims_{};
+  double side_ = 1.0;
+};
+
+// The triangles of each block (those whose bounding box overlaps it), as compressed rows.
+struct BlockRows {
+  std::vector<std::size_t> row;
+  std::vector<int> triangle;
+};
+
+BlockRows block_rows(const SurfaceMesh& mesh, const BlockGrid& grid) {
+  BlockRows rows;
+  rows.row.assign(grid.size() + 1, 0);
+  for (const Triangle& t : mesh.triangles) {
+    grid.for_each_block(triangle_box(mesh, t), [&rows](std::size_t b) { ++rows.row[b + 1]; });
+  }
+  std::partial_sum(rows.row.begin(), rows.row.end(), rows.row.begin());
+  rows.triangle.resize(rows.row.back());
+  std::vector<std::size_t> fill(rows.row.begin(), rows.row.end() - 1);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    grid.for_each_block(triangle_box(mesh, mesh.triangles[t]),
+                        [&](std::size_t b) { rows.triangle[fill[b]++] = static_cast<int>(t); });
+  }
+  return rows;
+}
+
+struct StopSearch {};
+
+using TriangleBox = CGAL::Box_intersection_d::Box_with_info_d<double, 3, int, CGAL::Box_intersection_d::ID_FROM_BOX_ADDRESS>;
+
+// Whether two triangles of one block intersect, the pair tested only in the block holding the
+// lowest corner of their boxes' overlap, so in exactly one block.
+bool block_intersects(const SurfaceMesh& mesh, const BlockGrid& grid, const BlockRows& rows, std::size_t b,
+                      const std::atomic<bool>& found) {
+  std::vector<TriangleBox> boxes;
+  boxes.reserve(rows.row[b + 1] - rows.row[b]);
+  for (std::size_t k = rows.row[b]; k < rows.row[b + 1]; ++k) {
+    boxes.emplace_back(triangle_box(mesh, mesh.triangles[rows.triangle[k]]), rows.triangle[k]);
+  }
+  std::vector<const TriangleBox*> pointers;
+  pointers.reserve(boxes.size());
+  for (const TriangleBox& box : boxes) pointers.push_back(&box);
+  bool hit = false;
+  const auto decide = [&](const TriangleBox* x, const TriangleBox* y) {
+    if (found.load(std::memory_order_relaxed)) throw StopSearch{};  // another block found one
+    const std::array<double, 3> corner = {std::max(x->min_coord(0), y->min_coord(0)),
+                                          std::max(x->min_coord(1), y->min_coord(1)),
+                                          std::max(x->min_coord(2), y->min_coord(2))};
+    if (grid.block(corner) != b) return;
+    hit = triangles_intersect(mesh, mesh.triangles[x->info()], mesh.triangles[y->info()]);
+    if (hit) throw StopSearch{};
+  };
+  try {
+    CGAL::box_self_intersection_d<CGAL::Sequential_tag>(pointers.begin(), pointers.end(), decide,
+                                                        std::ptrdiff_t{2000});
+  } catch (const StopSearch&) {
+    // hit says whether this block found the intersection or another block did
+  }
+  return hit;
+}
+
+// The self-intersection test of an oriented manifold without degenerate triangles: each block
+// independently, in parallel.
+bool blocks_intersect(const SurfaceMesh& mesh) {
+  const BlockGrid grid(mesh);
+  const BlockRows rows = block_rows(mesh, grid);
+  std::atomic<bool> found{false};
+  for_each_range(grid.size(), 1, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t b = begin; b < end && !found.load(); ++b) {
+      if (block_intersects(mesh, grid, rows, b, found)) found = true;
+    }
+  });
+  return found;
+}
+
 }  // namespace
 
 MeshTopologyFigures mesh_topology(const std::vector<std::array<int, 3>>& triangles) {
@@ -467,9 +659,19 @@ SurfaceQuality surface_quality(const SurfaceMesh& mesh) {
 bool self_intersects(const SurfaceMesh& mesh) {
   check_mesh(mesh);
   if (std::any_of(mesh.triangles.begin(), mesh.triangles.end(), has_repeated_corner)) return true;
-  CgalMesh cgal_mesh;
-  if (!build_manifold_mesh(mesh, cgal_mesh)) cgal_mesh = build_split_mesh(mesh);
-  return CGAL::Polygon_mesh_processing::does_self_intersect(cgal_mesh);
+  // Where a Surface_mesh would hold the triangles as they are, its faces share exactly the
+  // corners the triangles share by index, and the blocks decide as CGAL would.
+  const MeshTopologyFigures figures = mesh_topology(mesh.triangles);
+  if (figures.non_manifold_edges > 0 || figures.misoriented_edges > 0 || figures.non_manifold_vertices > 0) {
+    return surface_mesh_self_intersects(mesh);
+  }
+  return any_collinear_triangle(mesh) || blocks_intersect(mesh);
+}
+
+bool self_intersects_through_surface_mesh(const SurfaceMesh& mesh) {
+  check_mesh(mesh);
+  if (std::any_of(mesh.triangles.begin(), mesh.triangles.end(), has_repeated_corner)) return true;
+  return surface_mesh_self_intersects(mesh);
 }
 
 }  // namespace skinmesh::surface

@@ -78,7 +78,12 @@ MeshTopologyFigures mesh_topology(const std::vector<std::array<int, 3>>& triangl
 // a Surface_mesh cannot hold as they are (an edge in three or more triangles, a vertex with two
 // closed umbrellas, neighbours oriented against each other) go through CGAL's polygon-soup
 // orientation first, which reorients them where it can and splits the mesh where it cannot;
-// triangles meeting at such a split count as intersecting (they touch).
+// triangles meeting at such a split count as intersecting (they touch). An oriented manifold
+// (no edge in three or more triangles, none misoriented, no non-manifold vertex) is tested
+// without a Surface_mesh, by spatial blocks in parallel, with the same pairwise decisions.
 bool self_intersects(const SurfaceMesh& mesh);
+
+// The same test always through a CGAL Surface_mesh: the reference self_intersects must match.
+bool self_intersects_through_surface_mesh(const SurfaceMesh& mesh);
 
 }  // namespace skinmesh::surface
