@@ -29,6 +29,11 @@ set(SKINMESH_TEST_LIBS skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOX
 skinmesh_test(test_surface_io test_surface_io.cpp)
 set(SKINMESH_TEST_LIBS skinmesh_surface)
 skinmesh_test(test_surface_quality test_surface_quality.cpp)
+# With TBB, the quality tests also compare one thread with two.
+if(TARGET TBB::tbb)
+  target_link_libraries(test_surface_quality PRIVATE TBB::tbb)
+  target_compile_definitions(test_surface_quality PRIVATE SKINMESH_WITH_TBB)
+endif()
 # What the mesher tests share (tests/support): inputs, an independent mesh analysis, the
 # property checks of one mesh, meshing in a child with a deadline (volume's run_isolated),
 # CGAL's skin mesher.

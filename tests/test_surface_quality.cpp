@@ -1,13 +1,25 @@
 // Tests of surface_quality() and self_intersects() on small meshes whose figures are known by
 // hand: tetrahedron, octahedron, a parametric torus, two cubes, a cube with a cavity, and broken
 // meshes (a hole, non-manifold edges and vertices, a flipped triangle, overlapping tetrahedra).
+// Then the paths of the parallel implementation: neighbours that fold or cross, a triangle
+// piercing a sphere, touching shells, perturbed spheres against the Surface_mesh reference,
+// random triangle soups against brute-force counts, and one against two threads.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <numeric>
+#include <random>
 #include <stdexcept>
+#include <utility>
 #include <vector>
+
+#ifdef SKINMESH_WITH_TBB
+#include <tbb/global_control.h>
+#endif
 
 #include "skinmesh/surface/surface_quality.hpp"
 
@@ -30,6 +42,11 @@ void append(s::SurfaceMesh& mesh, const s::SurfaceMesh& part, int shell) {
 
 s::SurfaceMesh translated(s::SurfaceMesh mesh, const Vec3& by) {
   for (Vec3& p : mesh.vertices) p += by;
+  return mesh;
+}
+
+s::SurfaceMesh scaled(s::SurfaceMesh mesh, double factor) {
+  for (Vec3& p : mesh.vertices) p *= factor;
   return mesh;
 }
 
@@ -86,6 +103,79 @@ s::SurfaceMesh torus(double R, double r, int n, int k) {
     }
   }
   return m;
+}
+
+// Unit sphere: an icosahedron whose triangles are split in four `levels` times, outward.
+s::SurfaceMesh icosphere(int levels) {
+  const double g = (1 + std::sqrt(5.0)) / 2;
+  s::SurfaceMesh m;
+  m.vertices = {Vec3(-1, g, 0), Vec3(1, g, 0), Vec3(-1, -g, 0), Vec3(1, -g, 0), Vec3(0, -1, g), Vec3(0, 1, g),
+                Vec3(0, -1, -g), Vec3(0, 1, -g), Vec3(g, 0, -1), Vec3(g, 0, 1), Vec3(-g, 0, -1), Vec3(-g, 0, 1)};
+  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8},   {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+                 {3, 8, 9},   {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  for (Vec3& p : m.vertices) p.normalize();
+  for (int level = 0; level < levels; ++level) {
+    std::map<std::pair<int, int>, int> middle;
+    const auto middle_of = [&m, &middle](int a, int b) {
+      const auto [it, added] = middle.try_emplace(std::minmax(a, b), static_cast<int>(m.vertices.size()));
+      if (added) m.vertices.push_back((m.vertices[a] + m.vertices[b]).normalized());
+      return it->second;
+    };
+    std::vector<std::array<int, 3>> split;
+    for (const auto& t : m.triangles) {
+      const int ab = middle_of(t[0], t[1]), bc = middle_of(t[1], t[2]), ca = middle_of(t[2], t[0]);
+      split.insert(split.end(), {{t[0], ab, ca}, {t[1], bc, ab}, {t[2], ca, bc}, {ab, bc, ca}});
+    }
+    m.triangles = std::move(split);
+  }
+  return m;
+}
+
+// self_intersects and the Surface_mesh reference agree, and say `expected`.
+void expect_self_intersection(const s::SurfaceMesh& mesh, bool expected) {
+  EXPECT_EQ(s::self_intersects(mesh), expected);
+  EXPECT_EQ(s::self_intersects_through_surface_mesh(mesh), expected);
+}
+
+void expect_same_topology(const s::MeshTopologyFigures& a, const s::MeshTopologyFigures& b) {
+  EXPECT_EQ(a.vertices, b.vertices);
+  EXPECT_EQ(a.edges, b.edges);
+  EXPECT_EQ(a.triangles, b.triangles);
+  EXPECT_EQ(a.components, b.components);
+  EXPECT_EQ(a.euler_characteristic, b.euler_characteristic);
+  EXPECT_EQ(a.genus, b.genus);
+  EXPECT_EQ(a.boundary_edges, b.boundary_edges);
+  EXPECT_EQ(a.non_manifold_edges, b.non_manifold_edges);
+  EXPECT_EQ(a.non_manifold_vertices, b.non_manifold_vertices);
+  EXPECT_EQ(a.misoriented_edges, b.misoriented_edges);
+  EXPECT_EQ(a.closed, b.closed);
+  EXPECT_EQ(a.edge_manifold, b.edge_manifold);
+  EXPECT_EQ(a.vertex_manifold, b.vertex_manifold);
+  EXPECT_EQ(a.consistently_oriented, b.consistently_oriented);
+}
+
+// Every figure equal, the floating-point ones to the bit.
+void expect_same_quality(const s::SurfaceQuality& a, const s::SurfaceQuality& b) {
+  ASSERT_EQ(a.shells.size(), b.shells.size());
+  for (std::size_t i = 0; i < a.shells.size(); ++i) {
+    expect_same_topology(a.shells[i].topology, b.shells[i].topology);
+    EXPECT_EQ(a.shells[i].area, b.shells[i].area);
+    EXPECT_EQ(a.shells[i].volume, b.shells[i].volume);
+  }
+  expect_same_topology(a.topology, b.topology);
+  EXPECT_EQ(a.vertices, b.vertices);
+  EXPECT_EQ(a.unused_vertices, b.unused_vertices);
+  EXPECT_EQ(a.degenerate_triangles, b.degenerate_triangles);
+  EXPECT_EQ(a.min_angle, b.min_angle);
+  EXPECT_EQ(a.max_angle, b.max_angle);
+  EXPECT_EQ(a.mean_min_angle, b.mean_min_angle);
+  EXPECT_EQ(a.min_angle_histogram, b.min_angle_histogram);
+  EXPECT_EQ(a.percent_min_angle_below_20, b.percent_min_angle_below_20);
+  EXPECT_EQ(a.percent_min_angle_below_30, b.percent_min_angle_below_30);
+  EXPECT_EQ(a.max_edge_ratio, b.max_edge_ratio);
+  EXPECT_EQ(a.area, b.area);
+  EXPECT_EQ(a.volume, b.volume);
 }
 
 void expect_closed_manifold(const s::MeshTopologyFigures& f) {
@@ -385,3 +475,224 @@ TEST(SurfaceQuality, EmptyMesh) {
   EXPECT_EQ(q.min_angle, 0.0);
   EXPECT_FALSE(s::self_intersects(s::SurfaceMesh{}));
 }
+
+namespace {
+
+// Edge, vertex and piece counts straight from their definitions, with a map of edge uses.
+s::MeshTopologyFigures brute_force_counts(const std::vector<std::array<int, 3>>& triangles) {
+  std::map<std::pair<int, int>, std::pair<int, int>> uses;  // {lo, hi} -> (uses, forward uses)
+  std::map<int, int> parent;
+  const auto find = [&parent](int v) {
+    while (parent.at(v) != v) v = parent.at(v);
+    return v;
+  };
+  for (const auto& t : triangles) {
+    for (const int v : t) parent.emplace(v, v);
+  }
+  s::MeshTopologyFigures f;
+  for (const auto& t : triangles) {
+    for (int i = 0; i < 3; ++i) {
+      const int from = t[i], to = t[(i + 1) % 3];
+      auto& use = uses[std::minmax(from, to)];
+      ++use.first;
+      use.second += from < to;
+      parent.at(find(from)) = find(to);
+    }
+  }
+  f.triangles = triangles.size();
+  f.vertices = parent.size();
+  for (const auto& [v, p] : parent) f.components += find(v) == v;
+  f.edges = uses.size();
+  for (const auto& [edge, use] : uses) {
+    f.boundary_edges += use.first == 1;
+    f.non_manifold_edges += use.first > 2;
+    f.misoriented_edges += use.first >= 2 && 2 * use.second != use.first;
+  }
+  return f;
+}
+
+void expect_counts_as_brute_force(const s::MeshTopologyFigures& f, const std::vector<std::array<int, 3>>& triangles) {
+  const s::MeshTopologyFigures expected = brute_force_counts(triangles);
+  EXPECT_EQ(f.vertices, expected.vertices);
+  EXPECT_EQ(f.edges, expected.edges);
+  EXPECT_EQ(f.triangles, expected.triangles);
+  EXPECT_EQ(f.components, expected.components);
+  EXPECT_EQ(f.boundary_edges, expected.boundary_edges);
+  EXPECT_EQ(f.non_manifold_edges, expected.non_manifold_edges);
+  EXPECT_EQ(f.misoriented_edges, expected.misoriented_edges);
+}
+
+// Moves `count` random vertices by up to `amplitude` in each coordinate.
+void perturb(s::SurfaceMesh& mesh, std::mt19937& random, int count, double amplitude) {
+  std::uniform_int_distribution<std::size_t> vertex(0, mesh.vertices.size() - 1);
+  std::uniform_real_distribution<double> shift(-amplitude, amplitude);
+  for (int k = 0; k < count; ++k) mesh.vertices[vertex(random)] += Vec3(shift(random), shift(random), shift(random));
+}
+
+}  // namespace
+
+TEST(SelfIntersection, EdgeNeighboursFoldedOntoEachOther) {
+  s::SurfaceMesh mesh;
+  mesh.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0.3, 0.4, 0)};
+  mesh.triangles = {{0, 1, 2}, {1, 0, 3}};  // an oriented manifold with a boundary
+  expect_self_intersection(mesh, true);      // coplanar, both apexes on one side of the edge
+  mesh.vertices[3] = Vec3(0.3, -0.4, 0);
+  expect_self_intersection(mesh, false);  // flat
+  mesh.vertices[3] = Vec3(0.3, 0.4, 1e-9);
+  expect_self_intersection(mesh, false);  // nearly folded, but they meet in the edge only
+}
+
+TEST(SelfIntersection, VertexNeighboursCrossing) {
+  // A fan around vertex 0 (a manifold vertex), whose first and last triangles share vertex 0
+  // only; the last one's far edge runs through the first one, or stops short of it.
+  s::SurfaceMesh mesh;
+  mesh.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0.2, 0.2, -1), Vec3(0.2, 0.2, 1)};
+  mesh.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}};
+  EXPECT_TRUE(s::mesh_topology(mesh.triangles).vertex_manifold);
+  expect_self_intersection(mesh, true);
+  mesh.vertices[4] = Vec3(0.2, 0.2, -0.5);
+  expect_self_intersection(mesh, false);
+}
+
+TEST(SelfIntersection, TrianglePiercingTheSphereFarAway) {
+  s::SurfaceMesh mesh;
+  append(mesh, icosphere(4), 0);
+  expect_self_intersection(mesh, false);
+  s::SurfaceMesh needle;
+  needle.vertices = {Vec3(0.1, 0.2, 0.9), Vec3(0.11, 0.2, 1.1), Vec3(0.09, 0.2, 1.1)};
+  needle.triangles = {{0, 1, 2}};
+  append(mesh, needle, 0);
+  expect_self_intersection(mesh, true);
+  for (std::size_t v = mesh.vertices.size() - 3; v < mesh.vertices.size(); ++v) mesh.vertices[v] += Vec3(0, 0, 0.2);
+  expect_self_intersection(mesh, false);  // just outside
+
+  // One vertex pulled through the centre to the other side: its triangles cross far ones.
+  s::SurfaceMesh pulled = icosphere(3);
+  pulled.vertices[7] *= -1.5;
+  expect_self_intersection(pulled, true);
+}
+
+TEST(SelfIntersection, DegenerateTriangleInAManifold) {
+  s::SurfaceMesh mesh;
+  append(mesh, tetrahedron(), 0);
+  s::SurfaceMesh flat;
+  flat.vertices = {Vec3(5, 0, 0), Vec3(6, 0, 0), Vec3(7, 0, 0)};
+  flat.triangles = {{0, 1, 2}};
+  append(mesh, flat, 0);
+  EXPECT_TRUE(s::mesh_topology(mesh.triangles).vertex_manifold);
+  expect_self_intersection(mesh, true);
+}
+
+TEST(SelfIntersection, TouchingShells) {
+  // Two unit cubes face to face, each its own shell with its own vertices: the faces overlap.
+  s::SurfaceMesh cubes;
+  append(cubes, cube(1.0), 0);
+  append(cubes, translated(cube(1.0), Vec3(1, 0, 0)), 1);
+  expect_closed_manifold(s::surface_quality(cubes).topology);
+  expect_self_intersection(cubes, true);
+  s::SurfaceMesh apart;
+  append(apart, cube(1.0), 0);
+  append(apart, translated(cube(1.0), Vec3(1.001, 0, 0)), 1);
+  expect_self_intersection(apart, false);
+
+  // Two tetrahedra as two shells sharing vertex 0: each shell alone is a closed manifold, the
+  // whole mesh is not, and the split at the vertex counts as touching.
+  s::SurfaceMesh mesh = tetrahedron();
+  mesh.triangle_shell.assign(4, 0);
+  mesh.vertices.insert(mesh.vertices.end(), {Vec3(-1, 0, 0), Vec3(0, -1, 0), Vec3(0, 0, -1)});
+  for (auto t : reversed(tetrahedron()).triangles) {
+    for (int& v : t) v = v == 0 ? 0 : v + 3;
+    mesh.triangles.push_back(t);
+    mesh.triangle_shell.push_back(1);
+  }
+  const s::SurfaceQuality q = s::surface_quality(mesh);
+  for (const s::ShellQuality& shell : q.shells) {
+    expect_counts(shell.topology, 4, 6, 4, 2);
+    expect_closed_manifold(shell.topology);
+    EXPECT_EQ(shell.topology.genus, 0);
+  }
+  expect_counts(q.topology, 7, 12, 8, 3);
+  EXPECT_EQ(q.topology.non_manifold_vertices, 1u);
+  EXPECT_FALSE(q.topology.genus.has_value());
+  expect_self_intersection(mesh, true);
+}
+
+TEST(SelfIntersection, PerturbedSpheresMatchTheSurfaceMeshPath) {
+  std::mt19937 random(12345);
+  int intersecting = 0, clean = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    s::SurfaceMesh mesh;
+    append(mesh, icosphere(2 + trial % 2), 0);
+    perturb(mesh, random, 1 + trial % 5, 0.02 * (1 + trial % 8) * (1 + trial % 8));
+    if (trial % 7 == 0) {  // a small cavity, inside the sphere or crossing it
+      append(mesh, translated(scaled(reversed(icosphere(1)), 0.3), Vec3(trial % 2 ? 0.9 : 0.2, 0, 0)), 1);
+    }
+    const bool expected = s::self_intersects_through_surface_mesh(mesh);
+    EXPECT_EQ(s::self_intersects(mesh), expected) << "trial " << trial;
+    (expected ? intersecting : clean) += 1;
+  }
+  // Both answers occur, so the comparison means something.
+  EXPECT_GT(intersecting, 5);
+  EXPECT_GT(clean, 5);
+}
+
+TEST(SurfaceQuality, RandomSoupsMatchBruteForceCounts) {
+  // Few vertices for many triangles: repeated corners, edges in many triangles, both
+  // orientations, shells sharing vertices or not.
+  std::mt19937 random(2024);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int vertices = 4 + 2 * (trial % 4);
+    std::uniform_int_distribution<int> vertex(0, vertices - 1), shell(0, 1 + trial % 3);
+    std::uniform_real_distribution<double> coordinate(-1, 1);
+    s::SurfaceMesh mesh;
+    for (int v = 0; v < vertices; ++v) mesh.vertices.emplace_back(coordinate(random), coordinate(random), coordinate(random));
+    for (int t = 0; t < 1 + trial % 12; ++t) {
+      const int own = shell(random);
+      mesh.triangle_shell.push_back(own);
+      // Odd trials: shell 0 on even vertices, the others on odd ones, so they rarely touch.
+      const auto corner = [&] { return trial % 2 ? std::min(vertex(random) / 2 * 2 + (own > 0), vertices - 1) : vertex(random); };
+      mesh.triangles.push_back({corner(), corner(), corner()});
+    }
+    const s::SurfaceQuality q = s::surface_quality(mesh);
+    expect_counts_as_brute_force(q.topology, mesh.triangles);
+    for (std::size_t sh = 0; sh < q.shells.size(); ++sh) {
+      std::vector<std::array<int, 3>> own;
+      for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+        if (mesh.triangle_shell[t] == static_cast<int>(sh)) own.push_back(mesh.triangles[t]);
+      }
+      expect_counts_as_brute_force(q.shells[sh].topology, own);
+    }
+  }
+}
+
+#ifdef SKINMESH_WITH_TBB
+TEST(SurfaceQuality, OneAndTwoThreadsGiveTheSameFigures) {
+  std::mt19937 random(99);
+  s::SurfaceMesh mesh;
+  append(mesh, icosphere(5), 0);
+  append(mesh, translated(reversed(icosphere(3)), Vec3(0.2, 0, 0)), 1);
+  append(mesh, translated(torus(3.0, 1.0, 96, 48), Vec3(6, 0, 0)), 2);
+  perturb(mesh, random, 2000, 0.002);
+  s::SurfaceMesh crossing = mesh;
+  perturb(crossing, random, 20, 0.5);
+  s::SurfaceQuality one, two;
+  bool one_intersects = false, two_intersects = true, one_crossing = false, two_crossing = true;
+  {
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    one = s::surface_quality(mesh);
+    one_intersects = s::self_intersects(mesh);
+    one_crossing = s::self_intersects(crossing);
+  }
+  {
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    two = s::surface_quality(mesh);
+    two_intersects = s::self_intersects(mesh);
+    two_crossing = s::self_intersects(crossing);
+  }
+  expect_same_quality(one, two);
+  EXPECT_EQ(one_intersects, two_intersects);
+  EXPECT_EQ(one_intersects, s::self_intersects_through_surface_mesh(mesh));
+  EXPECT_EQ(one_crossing, two_crossing);
+  EXPECT_EQ(one_crossing, s::self_intersects_through_surface_mesh(crossing));
+}
+#endif
