@@ -21,7 +21,6 @@
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
-#include <CGAL/box_intersection_d.h>
 
 #ifdef SKINMESH_WITH_TBB
 #include <tbb/blocked_range.h>
@@ -52,7 +51,8 @@ void for_each_range(std::size_t n, std::size_t grain, const Body& body) {
 // ---------------------------------------------------------------------------------------------
 // Combinatorics
 
-// Union-find over integer ids, for connected pieces and vertex links.
+// Union-find over integer ids, for connected pieces and vertex links (ids are vertex indices,
+// so int suffices and halves its memory).
 class DisjointSets {
  public:
   explicit DisjointSets(std::size_t n = 0) { reset(n); }
@@ -61,13 +61,13 @@ class DisjointSets {
     std::iota(parent_.begin(), parent_.end(), 0);
   }
   std::size_t find(std::size_t i) {
-    while (parent_[i] != i) i = parent_[i] = parent_[parent_[i]];  // path halving
+    while (parent_[i] != static_cast<int>(i)) i = parent_[i] = parent_[parent_[i]];  // path halving
     return i;
   }
-  void unite(std::size_t a, std::size_t b) { parent_[find(a)] = find(b); }
+  void unite(std::size_t a, std::size_t b) { parent_[find(a)] = static_cast<int>(find(b)); }
 
  private:
-  std::vector<std::size_t> parent_;
+  std::vector<int> parent_;
 };
 
 std::size_t index_bound(const std::vector<Triangle>& triangles) {
@@ -160,6 +160,20 @@ StarFigures star_figures(int v, const std::pair<int, int>* begin, const std::pai
   return f;
 }
 
+// The figures of every vertex's star, in parallel; the stars are dropped when done.
+std::vector<StarFigures> all_star_figures(const std::vector<Triangle>& triangles, std::size_t n) {
+  const VertexStars stars = vertex_stars(triangles, n);
+  std::vector<StarFigures> star(n);
+  for_each_range(n, 4096, [&](std::size_t first, std::size_t last) {
+    LinkScratch scratch;
+    for (std::size_t v = first; v < last; ++v) {
+      star[v] = star_figures(static_cast<int>(v), stars.opposite.data() + stars.row[v],
+                             stars.opposite.data() + stars.row[v + 1], scratch);
+    }
+  });
+  return star;
+}
+
 void set_flags_and_genus(MeshTopologyFigures& f) {
   f.euler_characteristic = static_cast<int>(f.vertices) - static_cast<int>(f.edges) +
                            static_cast<int>(f.triangles);
@@ -195,15 +209,7 @@ std::vector<MeshTopologyFigures> grouped_topology(const std::vector<Triangle>& t
                                                   const std::vector<int>& group, std::size_t groups) {
   const auto group_of = [&group](std::size_t v) { return group.empty() ? 0 : group[v]; };
   const std::size_t n = index_bound(triangles);
-  const VertexStars stars = vertex_stars(triangles, n);
-  std::vector<StarFigures> star(n);
-  for_each_range(n, 4096, [&](std::size_t first, std::size_t last) {
-    LinkScratch scratch;
-    for (std::size_t v = first; v < last; ++v) {
-      star[v] = star_figures(static_cast<int>(v), stars.opposite.data() + stars.row[v],
-                             stars.opposite.data() + stars.row[v + 1], scratch);
-    }
-  });
+  const std::vector<StarFigures> star = all_star_figures(triangles, n);
   DisjointSets pieces(n);
   for (const Triangle& t : triangles) {
     pieces.unite(t[0], t[1]);
@@ -512,8 +518,8 @@ CGAL::Bbox_3 triangle_box(const SurfaceMesh& mesh, const Triangle& t) {
 }
 
 // A uniform grid of cubic blocks over the triangles' bounding box, a few typical triangles
-// across: CGAL's box intersection scans its boxes along one axis, so it is fastest on small
-// sets, and the blocks make plenty of independent tasks.
+// across: the sweep along x in a block pairs each box with a share of the block's boxes, so
+// small blocks keep it short, and they make plenty of independent tasks.
 class BlockGrid {
  public:
   explicit BlockGrid(const SurfaceMesh& mesh) {
@@ -586,39 +592,34 @@ BlockRows block_rows(const SurfaceMesh& mesh, const BlockGrid& grid) {
   return rows;
 }
 
-struct StopSearch {};
+struct BlockBox {
+  CGAL::Bbox_3 box;
+  int triangle;
+};
 
-using TriangleBox = CGAL::Box_intersection_d::Box_with_info_d<double, 3, int, CGAL::Box_intersection_d::ID_FROM_BOX_ADDRESS>;
-
-// Whether two triangles of one block intersect, the pair tested only in the block holding the
-// lowest corner of their boxes' overlap, so in exactly one block.
+// Whether two triangles of block b intersect. Sorted by their lowest x, each box is paired
+// with those starting before it ends along x, and the pair is decided only in the block
+// holding the lowest corner of the boxes' overlap, so in exactly one block.
 bool block_intersects(const SurfaceMesh& mesh, const BlockGrid& grid, const BlockRows& rows, std::size_t b,
-                      const std::atomic<bool>& found) {
-  std::vector<TriangleBox> boxes;
-  boxes.reserve(rows.row[b + 1] - rows.row[b]);
+                      const std::atomic<bool>& found, std::vector<BlockBox>& boxes) {
+  boxes.clear();
   for (std::size_t k = rows.row[b]; k < rows.row[b + 1]; ++k) {
-    boxes.emplace_back(triangle_box(mesh, mesh.triangles[rows.triangle[k]]), rows.triangle[k]);
+    boxes.push_back({triangle_box(mesh, mesh.triangles[rows.triangle[k]]), rows.triangle[k]});
   }
-  std::vector<const TriangleBox*> pointers;
-  pointers.reserve(boxes.size());
-  for (const TriangleBox& box : boxes) pointers.push_back(&box);
-  bool hit = false;
-  const auto decide = [&](const TriangleBox* x, const TriangleBox* y) {
-    if (found.load(std::memory_order_relaxed)) throw StopSearch{};  // another block found one
-    const std::array<double, 3> corner = {std::max(x->min_coord(0), y->min_coord(0)),
-                                          std::max(x->min_coord(1), y->min_coord(1)),
-                                          std::max(x->min_coord(2), y->min_coord(2))};
-    if (grid.block(corner) != b) return;
-    hit = triangles_intersect(mesh, mesh.triangles[x->info()], mesh.triangles[y->info()]);
-    if (hit) throw StopSearch{};
-  };
-  try {
-    CGAL::box_self_intersection_d<CGAL::Sequential_tag>(pointers.begin(), pointers.end(), decide,
-                                                        std::ptrdiff_t{2000});
-  } catch (const StopSearch&) {
-    // hit says whether this block found the intersection or another block did
+  std::sort(boxes.begin(), boxes.end(), [](const BlockBox& x, const BlockBox& y) { return x.box.xmin() < y.box.xmin(); });
+  for (std::size_t i = 0; i < boxes.size() && !found.load(std::memory_order_relaxed); ++i) {
+    const CGAL::Bbox_3& x = boxes[i].box;
+    for (std::size_t j = i + 1; j < boxes.size() && boxes[j].box.xmin() <= x.xmax(); ++j) {
+      const CGAL::Bbox_3& y = boxes[j].box;
+      if (!CGAL::do_overlap(x, y)) continue;
+      const std::array<double, 3> corner = {y.xmin(), std::max(x.ymin(), y.ymin()), std::max(x.zmin(), y.zmin())};
+      if (grid.block(corner) != b) continue;
+      if (triangles_intersect(mesh, mesh.triangles[boxes[i].triangle], mesh.triangles[boxes[j].triangle])) {
+        return true;
+      }
+    }
   }
-  return hit;
+  return false;
 }
 
 // The self-intersection test of an oriented manifold without degenerate triangles: each block
@@ -628,8 +629,9 @@ bool blocks_intersect(const SurfaceMesh& mesh) {
   const BlockRows rows = block_rows(mesh, grid);
   std::atomic<bool> found{false};
   for_each_range(grid.size(), 1, [&](std::size_t begin, std::size_t end) {
+    std::vector<BlockBox> boxes;
     for (std::size_t b = begin; b < end && !found.load(); ++b) {
-      if (block_intersects(mesh, grid, rows, b, found)) found = true;
+      if (block_intersects(mesh, grid, rows, b, found, boxes)) found = true;
     }
   });
   return found;
