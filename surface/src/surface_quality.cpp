@@ -76,27 +76,50 @@ std::size_t index_bound(const std::vector<Triangle>& triangles) {
   return static_cast<std::size_t>(largest + 1);
 }
 
-// The triangles around each vertex as compressed rows: for the corner at v, the other two
-// corners in the triangle's order, the edge of v's link opposite to it. The triangle runs
-// v -> first -> second, so it uses edge {v, first} leaving v and edge {v, second} entering v.
-struct VertexStars {
-  std::vector<std::size_t> row;  // vertex v's entries are opposite[row[v] .. row[v + 1])
-  std::vector<std::pair<int, int>> opposite;
+// Entries grouped by key as compressed rows: key k's entries are entries[row[k] .. row[k + 1]).
+template <class Value>
+struct Rows {
+  std::vector<std::size_t> row;
+  std::vector<Value> entries;
 };
 
-VertexStars vertex_stars(const std::vector<Triangle>& triangles, std::size_t n) {
-  VertexStars stars;
-  stars.row.assign(n + 1, 0);
-  for (const Triangle& t : triangles) {
-    for (const int v : t) ++stars.row[v + 1];
+// Rows filled in two parallel passes over the items; entries_of(i, add) calls add(key, value)
+// for each entry of item i. The order within a row depends on the threads: the callers only
+// use what does not depend on it.
+template <class Value, class EntriesOf>
+Rows<Value> parallel_rows(std::size_t items, std::size_t keys, const EntriesOf& entries_of) {
+  std::vector<std::atomic<std::size_t>> next(keys);  // counts, then where the next entry goes
+  for_each_range(items, 1 << 14, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      entries_of(i, [&next](std::size_t key, const Value&) { next[key].fetch_add(1, std::memory_order_relaxed); });
+    }
+  });
+  Rows<Value> rows;
+  rows.row.resize(keys + 1);
+  rows.row[0] = 0;
+  for (std::size_t k = 0; k < keys; ++k) {
+    rows.row[k + 1] = rows.row[k] + next[k].load(std::memory_order_relaxed);
+    next[k].store(rows.row[k], std::memory_order_relaxed);
   }
-  std::partial_sum(stars.row.begin(), stars.row.end(), stars.row.begin());
-  stars.opposite.resize(stars.row[n]);
-  std::vector<std::size_t> fill(stars.row.begin(), stars.row.end() - 1);
-  for (const Triangle& t : triangles) {
-    for (int i = 0; i < 3; ++i) stars.opposite[fill[t[i]]++] = {t[(i + 1) % 3], t[(i + 2) % 3]};
-  }
-  return stars;
+  rows.entries.resize(rows.row[keys]);
+  for_each_range(items, 1 << 14, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      entries_of(i, [&](std::size_t key, const Value& value) {
+        rows.entries[next[key].fetch_add(1, std::memory_order_relaxed)] = value;
+      });
+    }
+  });
+  return rows;
+}
+
+// The triangles around each vertex: for the corner at v, the other two corners in the
+// triangle's order, the edge of v's link opposite to it. The triangle runs v -> first ->
+// second, so it uses edge {v, first} leaving v and edge {v, second} entering v.
+Rows<std::pair<int, int>> vertex_stars(const std::vector<Triangle>& triangles, std::size_t n) {
+  return parallel_rows<std::pair<int, int>>(triangles.size(), n, [&triangles](std::size_t t, const auto& add) {
+    const Triangle& tri = triangles[t];
+    for (int i = 0; i < 3; ++i) add(tri[i], {tri[(i + 1) % 3], tri[(i + 2) % 3]});
+  });
 }
 
 // What the star of one vertex v says: the edges {v, w} with w >= v (each edge is counted at its
@@ -162,13 +185,13 @@ StarFigures star_figures(int v, const std::pair<int, int>* begin, const std::pai
 
 // The figures of every vertex's star, in parallel; the stars are dropped when done.
 std::vector<StarFigures> all_star_figures(const std::vector<Triangle>& triangles, std::size_t n) {
-  const VertexStars stars = vertex_stars(triangles, n);
+  const Rows<std::pair<int, int>> stars = vertex_stars(triangles, n);
   std::vector<StarFigures> star(n);
   for_each_range(n, 4096, [&](std::size_t first, std::size_t last) {
     LinkScratch scratch;
     for (std::size_t v = first; v < last; ++v) {
-      star[v] = star_figures(static_cast<int>(v), stars.opposite.data() + stars.row[v],
-                             stars.opposite.data() + stars.row[v + 1], scratch);
+      star[v] = star_figures(static_cast<int>(v), stars.entries.data() + stars.row[v],
+                             stars.entries.data() + stars.row[v + 1], scratch);
     }
   });
   return star;
@@ -570,26 +593,11 @@ class BlockGrid {
   double side_ = 1.0;
 };
 
-// The triangles of each block (those whose bounding box overlaps it), as compressed rows.
-struct BlockRows {
-  std::vector<std::size_t> row;
-  std::vector<int> triangle;
-};
-
-BlockRows block_rows(const SurfaceMesh& mesh, const BlockGrid& grid) {
-  BlockRows rows;
-  rows.row.assign(grid.size() + 1, 0);
-  for (const Triangle& t : mesh.triangles) {
-    grid.for_each_block(triangle_box(mesh, t), [&rows](std::size_t b) { ++rows.row[b + 1]; });
-  }
-  std::partial_sum(rows.row.begin(), rows.row.end(), rows.row.begin());
-  rows.triangle.resize(rows.row.back());
-  std::vector<std::size_t> fill(rows.row.begin(), rows.row.end() - 1);
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-    grid.for_each_block(triangle_box(mesh, mesh.triangles[t]),
-                        [&](std::size_t b) { rows.triangle[fill[b]++] = static_cast<int>(t); });
-  }
-  return rows;
+// The triangles of each block: those whose bounding box overlaps it.
+Rows<int> block_rows(const SurfaceMesh& mesh, const BlockGrid& grid) {
+  return parallel_rows<int>(mesh.triangles.size(), grid.size(), [&](std::size_t t, const auto& add) {
+    grid.for_each_block(triangle_box(mesh, mesh.triangles[t]), [&](std::size_t b) { add(b, static_cast<int>(t)); });
+  });
 }
 
 struct BlockBox {
@@ -600,11 +608,11 @@ struct BlockBox {
 // Whether two triangles of block b intersect. Sorted by their lowest x, each box is paired
 // with those starting before it ends along x, and the pair is decided only in the block
 // holding the lowest corner of the boxes' overlap, so in exactly one block.
-bool block_intersects(const SurfaceMesh& mesh, const BlockGrid& grid, const BlockRows& rows, std::size_t b,
+bool block_intersects(const SurfaceMesh& mesh, const BlockGrid& grid, const Rows<int>& rows, std::size_t b,
                       const std::atomic<bool>& found, std::vector<BlockBox>& boxes) {
   boxes.clear();
   for (std::size_t k = rows.row[b]; k < rows.row[b + 1]; ++k) {
-    boxes.push_back({triangle_box(mesh, mesh.triangles[rows.triangle[k]]), rows.triangle[k]});
+    boxes.push_back({triangle_box(mesh, mesh.triangles[rows.entries[k]]), rows.entries[k]});
   }
   std::sort(boxes.begin(), boxes.end(), [](const BlockBox& x, const BlockBox& y) { return x.box.xmin() < y.box.xmin(); });
   for (std::size_t i = 0; i < boxes.size() && !found.load(std::memory_order_relaxed); ++i) {
@@ -626,7 +634,7 @@ bool block_intersects(const SurfaceMesh& mesh, const BlockGrid& grid, const Bloc
 // independently, in parallel.
 bool blocks_intersect(const SurfaceMesh& mesh) {
   const BlockGrid grid(mesh);
-  const BlockRows rows = block_rows(mesh, grid);
+  const Rows<int> rows = block_rows(mesh, grid);
   std::atomic<bool> found{false};
   for_each_range(grid.size(), 1, [&](std::size_t begin, std::size_t end) {
     std::vector<BlockBox> boxes;
