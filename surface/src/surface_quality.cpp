@@ -212,6 +212,15 @@ void set_flags_and_genus(MeshTopologyFigures& f) {
   }
 }
 
+// No edge in three or more triangles, none misoriented, and the triangles around each vertex
+// one fan or one umbrella.
+bool oriented_manifold(const std::vector<Triangle>& triangles) {
+  const std::vector<StarFigures> star = all_star_figures(triangles, index_bound(triangles));
+  return std::all_of(star.begin(), star.end(), [](const StarFigures& s) {
+    return s.manifold && s.non_manifold_edges == 0 && s.misoriented_edges == 0;
+  });
+}
+
 // Adds the counts of one part to those of the whole (flags and genus are set afterwards).
 void add_counts(const MeshTopologyFigures& part, MeshTopologyFigures& whole) {
   whole.vertices += part.vertices;
@@ -671,10 +680,7 @@ bool self_intersects(const SurfaceMesh& mesh) {
   if (std::any_of(mesh.triangles.begin(), mesh.triangles.end(), has_repeated_corner)) return true;
   // Where a Surface_mesh would hold the triangles as they are, its faces share exactly the
   // corners the triangles share by index, and the blocks decide as CGAL would.
-  const MeshTopologyFigures figures = mesh_topology(mesh.triangles);
-  if (figures.non_manifold_edges > 0 || figures.misoriented_edges > 0 || figures.non_manifold_vertices > 0) {
-    return surface_mesh_self_intersects(mesh);
-  }
+  if (!oriented_manifold(mesh.triangles)) return surface_mesh_self_intersects(mesh);
   return any_collinear_triangle(mesh) || blocks_intersect(mesh);
 }
 
