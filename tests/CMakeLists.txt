@@ -29,6 +29,8 @@ set(SKINMESH_TEST_LIBS skinmesh_io VTK::CommonCore VTK::CommonDataModel VTK::IOX
 skinmesh_test(test_surface_io test_surface_io.cpp)
 set(SKINMESH_TEST_LIBS skinmesh_surface)
 skinmesh_test(test_surface_quality test_surface_quality.cpp)
+# The quality tests also compare one thread with two.
+target_link_libraries(test_surface_quality PRIVATE TBB::tbb)
 # What the mesher tests share (tests/support): inputs, an independent mesh analysis, the
 # property checks of one mesh, meshing in a child with a deadline (volume's run_isolated),
 # CGAL's skin mesher.
