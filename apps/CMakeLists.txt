@@ -28,10 +28,12 @@ target_compile_definitions(skinmesh PRIVATE SKINMESH_VERSION="${PROJECT_VERSION}
 
 # One source a table (bench/*_table.cpp), what they share, and the goals in one table (goals.hpp).
 add_executable(skinmesh_bench bench/main.cpp bench/common.cpp bench/cgal_skin.cpp bench/model_table.cpp
-  bench/mesh_table.cpp bench/volume_table.cpp)
+  bench/mesh_table.cpp bench/volume_table.cpp bench/scaling_table.cpp)
+add_dependencies(skinmesh_bench skinmesh)  # --scaling runs the program itself
 target_link_libraries(skinmesh_bench PRIVATE
   skinmesh_app_common skinmesh_io skinmesh_surface skinmesh_volume
   ${SKINMESH_CLI11} nlohmann_json::nlohmann_json CGAL::CGAL skinmesh_warnings)
 target_compile_definitions(skinmesh_bench PRIVATE
   SKINMESH_VERSION="${PROJECT_VERSION}"
-  SKINMESH_SHARED_DIR="${SKINMESH_SHARED_DIR}")
+  SKINMESH_SHARED_DIR="${SKINMESH_SHARED_DIR}"
+  SKINMESH_CLI_PATH="$<TARGET_FILE:skinmesh>")

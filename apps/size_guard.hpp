@@ -8,7 +8,8 @@
 //     radius + margin, 20 A when the margin is 0); only when --max-volume is given (the
 //     grading's sizing field alone makes meshes of the surface's size).
 // Bounds: kMaxSurfaceSamples and kMaxTets, about 16 GB each at the measured 1.6 kB a sample
-// (mesher) and 0.4 kB a tet (either backend).
+// (mesher in one triangulation) and 0.4 kB a tet (either backend); in blocks the mesher holds
+// about 0.65 kB a sample (1f2n), kMaxSurfaceSamplesInBlocks.
 #pragma once
 
 #include <cstddef>
@@ -20,9 +21,9 @@
 namespace skinmesh::apps {
 
 constexpr double kMaxSurfaceSamples = 1e7;
+constexpr double kMaxSurfaceSamplesInBlocks = 2.5e7;  // meshing in blocks (RubParameters::block_width)
 constexpr double kMaxTets = 4e7;
 
-double estimate_surface_samples(const surface::SkinModel& model, double gamma);
 // 0 when max_volume is 0 (no bound to estimate from).
 double estimate_min_tets(const surface::SkinModel& model, const volume::VolumeParameters& params);
 

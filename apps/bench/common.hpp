@@ -48,6 +48,9 @@ struct BenchOptions {
   unsigned mesh_timeout = 0;  // seconds for our mesher; 0 = no limit
   // --volume: the volume-backend table.
   bool volume = false;
+  // --scaling: skinmesh surface at each of these thread counts.
+  bool scaling = false;
+  std::vector<int> threads_list = {1, 2};
 };
 
 // The tables; each returns the exit code (1 when a molecule could not be read or our side
@@ -55,6 +58,7 @@ struct BenchOptions {
 int run_model_bench(const BenchOptions& options);
 int run_mesh_bench(const BenchOptions& options);
 int run_volume_bench(const BenchOptions& options);
+int run_scaling_bench(const BenchOptions& options);
 
 // ---------------------------------------------------------------------------------------------
 // One construction, measured in a child process.

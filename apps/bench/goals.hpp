@@ -32,7 +32,26 @@ struct MeshGoals {
   const char* large_key = "achbp_under_30s_4GB";
 };
 
+// --scaling: skinmesh surface on large assemblies at 1, 2, ... threads ("total" = the
+// program's own total: reading, model, topology, meshing, checks and writing).
+struct ScalingGoals {
+  const char* timed_molecule = "1f2n_assembly1";
+  double timed_seconds = 60.0;  // its total on 2 threads ...
+  const char* timed_key = "1f2n_under_60s_on_2_threads";
+  double timed_mb = 4096.0;  // ... and its peak memory
+  const char* timed_mb_key = "1f2n_under_4GB";
+  double bytes_per_sample = 600.0;  // its peak memory per sample
+  const char* bytes_key = "1f2n_at_most_600_bytes_a_sample";
+  const char* efficiency_molecules[2] = {"actin-dimer", "1f2n_assembly1"};
+  double efficiency = 1.7;  // meshing phase, 1 thread / 2 threads
+  const char* efficiency_key = "meshing_1_7x_on_2_threads";
+  const char* assemblies[2] = {"3j6r_assembly1", "1ihm_assembly1"};
+  double assembly_mb = 20480.0;  // meshed completely, every check passing, within this peak
+  const char* assemblies_key = "assemblies_within_20GB";
+};
+
 inline constexpr ModelGoals kModelGoals{};
+inline constexpr ScalingGoals kScalingGoals{};
 inline constexpr MeshGoals kMeshGoals{};
 
 }  // namespace skinmesh::bench

@@ -85,8 +85,19 @@ void add_bench_options(CLI::App& app, BenchOptions& options) {
                               "Volume-backend table instead: every volume backend (" +
                                   skinmesh::volume::backend_names() + ") around the RUB surface, at "
                               "the same (default) quality targets");
+  auto* scaling = app.add_flag("--scaling", options.scaling,
+                               "Scaling table instead: skinmesh surface (in blocks when the molecule is large) at each "
+                               "thread count of --threads-list, with its phases, peak memory and checks");
   mesh->excludes(volume);
-  skinmesh::apps::add_mesher_options(app, options.rub);  // --mesh, --volume
+  scaling->excludes(mesh)->excludes(volume);
+  app.add_option("--threads-list", options.threads_list, "--scaling: the thread counts to run")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  app.add_option("--block-width", options.rub.block_width,
+                 "--scaling: skinmesh surface's --block-width (0 = chosen from the molecule, < 0 = one block)")
+      ->capture_default_str();
+  skinmesh::apps::add_mesher_options(app, options.rub);  // --mesh, --volume, --scaling
   app.add_option("--mesh-timeout", options.mesh_timeout,
                  "--mesh: stop our mesher after this many seconds (0 = no limit)")
       ->capture_default_str();
@@ -117,6 +128,7 @@ int main(int argc, char** argv) {
   if (options.volume && app.get_option("MOLECULE")->count() == 0) options.molecules = kDefaultVolumeMolecules;
   try {
     if (options.volume) return skinmesh::bench::run_volume_bench(options);
+    if (options.scaling) return skinmesh::bench::run_scaling_bench(options);
     return options.mesh ? skinmesh::bench::run_mesh_bench(options) : skinmesh::bench::run_model_bench(options);
   } catch (const std::exception& e) {
     std::cerr << kProgram << ": error: " << e.what() << '\n';

@@ -39,13 +39,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Below this many samples (estimated) the skin is meshed in one triangulation; above it, in
-// slabs of about kBlockSamples samples.
-constexpr double kMinBlockedSamples = 150000;
-constexpr double kBlockSamples = 60000;
-// Samples per probe, from the meshes of the shared molecules at the default epsilon and gamma
-// (2lzt 15, actin-dimer 16, 1f2n 19); scaled by (0.15 / gamma)^2 for other gammas.
-constexpr double kSamplesPerProbe = 17;
+// Slabs of about this many samples (estimate_samples) each, where the skin is wide enough.
+constexpr double kBlockSamples = 200000;
 
 // What one slab's sampling produced: its own samples (not the neighbours' it inserted).
 struct BlockSamples {
@@ -95,16 +90,17 @@ class BlockProgress {
 // Samples one slab: the neighbours' samples first (phase 2), then the front they leave, then the
 // slab's own seeds. Throws ScaffoldConflict as the serial mesher does.
 BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
-                          const BlockLayout& layout, std::size_t b, const ScaffoldPoints* scaffold,
-                          const std::vector<const BlockSamples*>& neighbours, BlockProgress& progress) {
+                          const BlockLayout& layout, std::size_t b, const BlockLayout::Reach& far,
+                          const ScaffoldPoints* scaffold, const std::vector<const BlockSamples*>& neighbours,
+                          BlockProgress& progress) {
   const Slab& slab = layout.slabs[b];
   const bool second_phase = !neighbours.empty();
-  const double reach = second_phase ? layout.reach : 0.0;
+  const double reach = second_phase ? far.reach : 0.0;
   // Beyond reach and short of the halo's last stretch (where its cut leaves front edges of its
   // own), a placement means a neighbour left skin unsampled deeper than reach.
-  const double alarm = second_phase ? layout.alarm : 0.0;
+  const double alarm = second_phase ? far.alarm : 0.0;
   const Window window{layout.axis, slab.lo - reach, slab.hi + reach, slab.lo - alarm, slab.hi + alarm};
-  const Window seen{layout.axis, slab.lo - layout.halo, slab.hi + layout.halo};
+  const Window seen{layout.axis, slab.lo - far.halo, slab.hi + far.halo};
   State st(skin, params);
   start_triangulation(st, scaffold, [&](const Vec3& p) { return seen.contains(p); });
   const std::size_t bound = insertion_bound(skin, params);
@@ -137,7 +133,7 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
     if (shell.seed_cell >= 0 && window.contains(shell.seed))
       seeds.push_back({shell.seed, skin.locate(shell.seed, shell.seed_cell), static_cast<int>(i)});
   }
-  for (const ShellPoint& sp : shell_points(skin, topology, layout.axis, window.lo - layout.halo, window.hi + layout.halo))
+  for (const ShellPoint& sp : shell_points(skin, topology, layout.axis, window.lo - far.halo, window.hi + far.halo))
     if (window.contains(sp.point)) seeds.push_back(sp);
   for (const ShellPoint& sp : seeds) {
     st.current_shell = sp.shell;
@@ -159,15 +155,25 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
 }
 
 // sample_block with the scaffold, or without it when a sample came too close to a scaffold
-// point (as the serial mesher falls back).
+// point (as the serial mesher falls back); with the narrow reach, or the wide one when the
+// narrow one overflows.
 BlockSamples sample_block_safely(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
                                  const BlockLayout& layout, std::size_t b, const ScaffoldPoints* scaffold,
                                  const std::vector<const BlockSamples*>& neighbours, BlockProgress& progress) {
+  const auto sample = [&](const BlockLayout::Reach& far) {
+    try {
+      return sample_block(skin, topology, params, layout, b, far, scaffold, neighbours, progress);
+    } catch (const ScaffoldConflict&) {
+      BlockSamples out = sample_block(skin, topology, params, layout, b, far, nullptr, neighbours, progress);
+      out.stats.scaffold_dropped = true;
+      return out;
+    }
+  };
   try {
-    return sample_block(skin, topology, params, layout, b, scaffold, neighbours, progress);
-  } catch (const ScaffoldConflict&) {
-    BlockSamples out = sample_block(skin, topology, params, layout, b, nullptr, neighbours, progress);
-    out.stats.scaffold_dropped = true;
+    return sample(layout.narrow);
+  } catch (const BlockOverflow&) {
+    BlockSamples out = sample(layout.wide);
+    ++out.stats.wide_blocks;
     return out;
   }
 }
@@ -249,6 +255,7 @@ void add_stats(RubStats& total, const RubStats& s) {
   total.scaffold_dropped = total.scaffold_dropped || s.scaffold_dropped;
   total.seconds_delaunay += s.seconds_delaunay;
   total.halo_insertions += s.halo_insertions;
+  total.wide_blocks += s.wide_blocks;
 }
 
 }  // namespace
@@ -270,13 +277,14 @@ BlockLayout empty_layout(const SkinModel& skin) {
   // on achbp at probe 0 one reached 1.7 ball radii into its slab. A placement beyond reach, short
   // of where the halo's cut makes front edges of its own, raises BlockOverflow. Decisions see
   // 0.57 rho: triangle_halo covers them.
-  layout.reach = 2.0 * ball_max;
-  layout.alarm = layout.reach + 0.5 * rho_max;
-  layout.halo = layout.reach + 2.5 * rho_max;
+  // Narrow first (on the shared molecules at probe 1.4 no sample went 0.2 A past its slab).
+  const auto reach = [rho_max](double r) { return BlockLayout::Reach{r, r + 0.5 * rho_max, r + 2.5 * rho_max}; };
+  layout.narrow = reach(rho_max);
+  layout.wide = reach(2.0 * ball_max);
   layout.triangle_halo = 1.5 * rho_max;
   // Concurrent second-phase blocks b and b + 2 place samples within reach of their slabs and
   // decide within 0.57 rho of them: the slab between keeps them apart.
-  layout.min_width = 2.0 * layout.reach + rho_max;
+  layout.min_width = 2.0 * layout.wide.reach + rho_max;
   return layout;
 }
 
@@ -297,9 +305,8 @@ BlockLayout choose_blocks(const SkinModel& skin, const SkinTopology& topology, c
     for (double x = box[0][layout.axis] + params.block_width; x < box[1][layout.axis]; x += params.block_width)
       cuts.push_back(x);
   } else {
-    const double per_probe = kSamplesPerProbe * std::pow(0.15 / params.gamma, 2);
-    const double estimate = per_probe * static_cast<double>(topology.probes.size());
-    if (estimate < kMinBlockedSamples) return layout;
+    const double estimate = estimate_samples(skin, params.gamma);
+    if (estimate < kBlockedFromSamples) return {};
     // Cuts at quantiles of the probes (which follow the skin's area), none closer than min_width.
     std::vector<double> t;
     t.reserve(topology.probes.size());

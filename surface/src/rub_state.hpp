@@ -349,9 +349,13 @@ struct Slab {
 };
 struct BlockLayout {
   int axis = 0;
-  double reach = 0;  // how far past its slab a second-phase block may place samples
-  double alarm = 0;  // a placement it would make between reach and this: BlockOverflow
-  double halo = 0;   // how much of its neighbours a second-phase block sees beyond its slab
+  // How far past its slab a second-phase block may place samples, how far a placement it would
+  // make beyond that raises BlockOverflow, and how much of its neighbours it sees beyond its
+  // slab: first narrow, then (after an overflow) wide.
+  struct Reach {
+    double reach = 0, alarm = 0, halo = 0;
+  };
+  Reach narrow, wide;
   double triangle_halo = 0;  // the same for the restricted Delaunay triangles of a slab
   double min_width = 0;      // of a slab
   std::vector<Slab> slabs;

@@ -351,13 +351,24 @@ std::vector<ShellPoint> shell_points(const SkinModel& skin, const SkinTopology& 
   std::map<std::pair<int, int>, int> shell_of;  // (complement, body component) -> shell
   for (std::size_t i = 0; i < topology.shells.size(); ++i)
     shell_of[{topology.shells[i].complement_component, topology.shells[i].body_component}] = static_cast<int>(i);
+  const auto& m = model_impl(skin);
   const auto box = probe_box(skin);
+  std::vector<double> roots;
+  std::vector<CellId> cells;
   std::vector<ShellPoint> out;
   for (const SurfaceProbe& probe : topology.probes) {
     const double t = skin.ball_center(static_cast<std::size_t>(probe.ball))[axis];
     if (!(t >= lo && t < hi)) continue;
+    // Walked from the ball's centre (its own cell is a hint), not located from the outside point:
+    // the first crossing from outside is the last one from the centre.
+    const Vec3 centre = skin.ball_center(static_cast<std::size_t>(probe.ball));
+    const Vec3 p = clip_to_box(probe.outside, centre, box);
+    roots.clear();
+    skin.segment_intersections(centre, p, m.ball_cell[probe.ball], roots, &cells);
+    if (roots.empty()) continue;
     ShellPoint sp;
-    if (!first_crossing(skin, box, probe.outside, probe.ball, sp.point, sp.cell)) continue;
+    sp.point = centre + roots.back() * (p - centre);
+    sp.cell = cells.back();
     // The crossing bounds the probe's complement component and the body component it lies on.
     const int body = surface_point_component(skin, sp.point, sp.cell, topology.ball_component);
     const auto it = shell_of.find({probe.complement, body});

@@ -15,6 +15,10 @@
 
 namespace skinmesh::surface {
 
+// Meshing in blocks is chosen (RubParameters::block_width 0) from this many estimated samples on:
+// below it one triangulation is faster on two cores, above it blocks take half the memory.
+constexpr double kBlockedFromSamples = 1e6;
+
 struct RubParameters {
   double epsilon = 0.18;  // sampling density: every skin point within epsilon rho of a sample; 0 < eps < 0.279
   double gamma = 0.15;    // gamma-ball radius factor; 0 < gamma <= epsilon / (1 + epsilon)
@@ -37,7 +41,8 @@ struct RubParameters {
   // Meshing in blocks (slabs along the skin's longest axis, meshed concurrently, each in its own
   // triangulation; rub_blocks.cpp): the width of a slab in Angstrom, at least min_block_width.
   // 0 picks it from the skin: one block (the whole skin in one triangulation, as the paper has
-  // it) below about 150,000 samples, else slabs of similar sample counts. < 0 never splits,
+  // it) below kBlockedFromSamples estimated samples, else slabs of similar sample counts
+  // (about 200,000 each where the skin is wide enough). < 0 never splits,
   // and neither does retain_triangulation (the volume stage starts from one triangulation).
   // The mesh depends on the blocks, never on the thread count.
   double block_width = 0;
@@ -90,6 +95,7 @@ struct RubStats {
   double seconds_delaunay = 0;       // part of meshing spent in Delaunay insertion (summed over threads)
   std::size_t blocks = 1;            // slabs meshed in their own triangulations
   std::size_t halo_insertions = 0;   // neighbours' samples inserted by second-phase blocks
+  std::size_t wide_blocks = 0;       // second-phase blocks that needed the wide reach
   std::size_t peak_block_cells = 0;  // cells of the largest block's triangulation
 };
 
@@ -99,6 +105,11 @@ struct RubResult {
   RubStats stats;
   std::vector<std::string> warnings;  // e.g. a shell that could not be seeded
 };
+
+// The number of samples rub_mesh will place at this gamma, estimated from the balls' exposed
+// patch areas before meshing (2lzt: 32,987 estimated, 30,075 placed; the 1oel assembly: 1.44
+// million, about 1.9 million).
+double estimate_samples(const SkinModel& skin, double gamma);
 
 // The least RubParameters::block_width the skin allows (Angstrom): twice how far a slab's
 // second-phase block may place samples past it, plus the skin's largest local length scale.

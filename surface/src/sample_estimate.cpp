@@ -1,0 +1,61 @@
+// The number of samples the RUB mesher will place, estimated before meshing: per ball, the
+// exposed share of its patch sphere (64 directions tested against the overlapping spheres)
+// times 4 pi / gamma^2 (area / (gamma r)^2, the patch radius cancels).
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "rub_state.hpp"
+
+namespace skinmesh::surface {
+
+namespace {
+
+// Directions spread evenly over the sphere (golden-angle spiral), enough to tell a buried
+// atom from an exposed one to a few percent.
+constexpr int kDirections = 64;
+
+std::vector<Vec3> sphere_directions() {
+  std::vector<Vec3> dirs;
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  for (int k = 0; k < kDirections; ++k) {
+    const double z = 1.0 - (2.0 * k + 1.0) / kDirections;
+    const double r = std::sqrt(1.0 - z * z);
+    dirs.emplace_back(r * std::cos(golden * k), r * std::sin(golden * k), z);
+  }
+  return dirs;
+}
+
+}  // namespace
+
+double estimate_samples(const SkinModel& skin, double gamma) {
+  const std::size_t n = skin.num_balls();
+  if (n == 0 || !(gamma > 0)) return 0;
+  std::vector<double> radius(n);
+  double r_max = 0;
+  for (std::size_t i = 0; i < n; ++i) r_max = std::max(r_max, radius[i] = rub::patch_radius(skin, i));
+  grid::HashGrid spheres(std::max(2.0 * r_max, 1e-3));
+  for (std::size_t i = 0; i < n; ++i) spheres.insert(static_cast<int>(i), skin.ball_center(i));
+  const std::vector<Vec3> dirs = sphere_directions();
+  double samples = 0;
+  std::vector<int> near;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 c = skin.ball_center(i);
+    near.clear();
+    spheres.visit(c, radius[i] + r_max, [&](int j) {
+      if (j != static_cast<int>(i) && (skin.ball_center(j) - c).norm() < radius[i] + radius[j]) near.push_back(j);
+      return false;
+    });
+    int exposed = 0;
+    for (const Vec3& d : dirs) {
+      const Vec3 p = c + radius[i] * d;
+      exposed += std::none_of(near.begin(), near.end(), [&](int j) {
+        return (p - skin.ball_center(j)).squaredNorm() < radius[j] * radius[j];
+      });
+    }
+    samples += 4.0 * M_PI * exposed / kDirections / (gamma * gamma);
+  }
+  return samples;
+}
+
+}  // namespace skinmesh::surface
