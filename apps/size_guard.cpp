@@ -1,5 +1,7 @@
 #include "size_guard.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -19,6 +21,15 @@ std::string rounded(double value) {
   return text.str();
 }
 
+constexpr double kModelBytesPerBall = 14e3;
+constexpr double kBytesPerSample = 1.6e3;
+constexpr double kBlockBytesPerSample = 1.0e3;
+
+double physical_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
+}
+
 }  // namespace
 
 double estimate_min_tets(const surface::SkinModel& model, const volume::VolumeParameters& params) {
@@ -35,7 +46,7 @@ void check_run_size(const surface::SkinModel& model, const surface::RubParameter
   if (force) return;
   const double samples = surface::estimate_samples(model, rub.gamma);
   // In blocks (the default for a surface this large) the mesher holds about 0.65 kB a sample.
-  const bool blocks = !rub.retain_triangulation && rub.block_width >= 0 && samples >= surface::kBlockedFromSamples;
+  const bool blocks = surface::meshes_in_blocks(model, rub, samples);
   const double bound = blocks ? kMaxSurfaceSamplesInBlocks : kMaxSurfaceSamples;
   if (samples > bound)
     throw CLI::ValidationError("--epsilon/--gamma",
@@ -43,6 +54,18 @@ void check_run_size(const surface::SkinModel& model, const surface::RubParameter
                                    rounded(rub.gamma) + "), more than the " + rounded(bound) +
                                    " that fit in memory (about " + (blocks ? "0.65" : "1.6") +
                                    " kB each); raise --epsilon/--gamma, or --force to try anyway");
+  // The skin model itself (regular triangulation and mixed complex) holds about 14 kB a ball
+  // (1f2n 11.8, 1ihm 13.6, measured after its topology); in blocks the mesher added 0.65 kB a
+  // sample on 1f2n, and more on 1ihm (931 cavities), which ran out of 24 GB: 1 kB is assumed.
+  const double gb = (kModelBytesPerBall * static_cast<double>(model.num_balls()) +
+                     (blocks ? kBlockBytesPerSample : kBytesPerSample) * samples) / 1e9;
+  const double machine_gb = physical_memory_bytes() / 1e9;
+  if (machine_gb > 0 && gb > 0.9 * machine_gb)
+    throw CLI::ValidationError("the molecule",
+                               "its skin model and surface would need about " + rounded(gb) + " GB (" +
+                                   rounded(static_cast<double>(model.num_balls())) + " balls, " + rounded(samples) +
+                                   " samples), more than 90 % of this machine's " + rounded(machine_gb) +
+                                   " GB; raise --epsilon/--gamma, or --force to try anyway");
   if (volume == nullptr) return;
   const double tets = estimate_min_tets(model, *volume);
   if (tets > kMaxTets)

@@ -306,7 +306,7 @@ BlockLayout choose_blocks(const SkinModel& skin, const SkinTopology& topology, c
       cuts.push_back(x);
   } else {
     const double estimate = estimate_samples(skin, params.gamma);
-    if (estimate < kBlockedFromSamples) return {};
+    if (!meshes_in_blocks(skin, params, estimate)) return {};
     // Cuts at quantiles of the probes (which follow the skin's area), none closer than min_width.
     std::vector<double> t;
     t.reserve(topology.probes.size());
@@ -404,5 +404,12 @@ MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology
 namespace skinmesh::surface {
 
 double min_block_width(const SkinModel& skin) { return rub::empty_layout(skin).min_width; }
+
+bool meshes_in_blocks(const SkinModel& skin, const RubParameters& params, double estimated_samples) {
+  if (params.block_width < 0 || params.retain_triangulation) return false;
+  if (params.block_width > 0) return true;
+  const auto box = skin.bounding_box();
+  return estimated_samples >= kBlockedFromSamples && (box[1] - box[0]).maxCoeff() >= 2.0 * min_block_width(skin);
+}
 
 }  // namespace skinmesh::surface

@@ -115,6 +115,11 @@ double estimate_samples(const SkinModel& skin, double gamma);
 // second-phase block may place samples past it, plus the skin's largest local length scale.
 double min_block_width(const SkinModel& skin);
 
+// Whether rub_mesh will mesh in blocks: block_width > 0, or 0 with at least kBlockedFromSamples
+// estimated samples on a skin at least two least block widths long; never with
+// retain_triangulation or block_width < 0.
+bool meshes_in_blocks(const SkinModel& skin, const RubParameters& params, double estimated_samples);
+
 // Meshes every shell of the skin. Throws std::runtime_error when the insertion bound is hit, and
 // std::invalid_argument for a block_width below min_block_width.
 RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params = {});
