@@ -4,6 +4,7 @@
 //
 // Each run is the program itself in a child process (its own peak memory, its own report), with
 // the mesh written as binary PLY to a scratch folder and removed after the run.
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -62,6 +63,9 @@ ScalingRun run_surface(const fs::path& molecule, int threads, const BenchOptions
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
+    // The table is the benchmark's output; the program's own text report goes nowhere.
+    const int null_fd = open("/dev/null", O_WRONLY);
+    if (null_fd >= 0) dup2(null_fd, STDOUT_FILENO);
     execv(argv[0], argv.data());
     _exit(127);
   }
