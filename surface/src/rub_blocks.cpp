@@ -3,14 +3,15 @@
 // triangulations of the slabs being meshed are held at a time.
 //
 // Phase 1, the even slabs: each seeds the shells where its probes meet the skin (shell_points)
-// and advances the front inside the slab only; even slabs are two slab widths apart, so none sees
-// another's samples. Phase 2, the odd slabs: each first inserts its neighbours' samples within
-// `halo` of it (recomputing their candidate triangles, whose front edges are where the
-// neighbours stopped), then advances that front and its own seeds, placing samples up to `reach`
-// beyond its slab: that closes the seams and whatever the neighbours left near their edges.
-// Phase 3, every slab: the restricted Delaunay triangles of the final samples, each triangle
-// computed by the one slab that holds its lowest-numbered vertex, in a triangulation of the
-// samples within `halo` of the slab.
+// and advances the front inside the slab only; an odd slab lies between any two of them, so
+// none sees another's samples. Phase 2, the odd slabs: each first inserts its neighbours'
+// samples within `halo` of it (recomputing their candidate triangles, whose front edges are
+// where the neighbours stopped), then advances that front and its own seeds, placing samples up
+// to `reach` beyond its slab: that closes the seams and whatever the neighbours left near their
+// edges (narrow reach first, the wide one when a placement falls beyond it). Phase 3, every
+// slab: the restricted Delaunay triangles of the final samples, each triangle computed by the
+// one slab that holds its lowest-numbered vertex, in a triangulation of the samples within
+// `triangle_halo` of the slab.
 //
 // Every decision about a place depends only on the samples within 0.57 rho of it (the radius
 // bound of rub_scaffold.cpp; the gamma-ball test reaches less far), and halo - reach exceeds
