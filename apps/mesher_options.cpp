@@ -1,5 +1,6 @@
 #include "mesher_options.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -57,6 +58,7 @@ void add_block_options(CLI::App& command, surface::RubParameters& params) {
                   "Mesh the surface in slabs of this width (Angstrom) along the longest axis, concurrently, each in "
                   "its own triangulation; 0 = chosen from the molecule (one block below about 150,000 samples), "
                   "< 0 = never; the mesh depends on the slabs, not on --threads")
+      ->check(number_check([](double v) { return std::isfinite(v); }, "FINITE", "must be a finite number"))
       ->capture_default_str();
   command
       .add_option("--threads", params.threads, "Threads for meshing in blocks; 0 = every core")

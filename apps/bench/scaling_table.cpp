@@ -53,7 +53,7 @@ ScalingRun run_surface(const fs::path& molecule, int threads, const BenchOptions
   std::vector<std::string> args = {SKINMESH_CLI_PATH, "surface", molecule.string(), "-o", mesh.string(),
                                    "--report", report.string(), "--quiet", "--threads", std::to_string(threads),
                                    "--epsilon", std::to_string(options.rub.epsilon), "--gamma",
-                                   std::to_string(options.rub.gamma), "--probe", std::to_string(options.probe),
+                                   std::to_string(options.rub.gamma), "--probe", std::to_string(options.probe), "--shrink", std::to_string(options.shrink),
                                    "--block-width", std::to_string(options.rub.block_width)};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());

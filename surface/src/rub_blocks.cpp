@@ -124,6 +124,7 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
     if (v != DT::Vertex_handle()) hint = v->cell();
   }
   const std::size_t n_halo = st.samples.pos.size();
+  reported = n_halo;  // the neighbours counted them
   st.stats.halo_insertions = n_halo;
   advance_front(st, bound, window, report);
 

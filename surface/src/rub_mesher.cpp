@@ -297,8 +297,8 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   if (!skin.num_balls()) throw std::invalid_argument("RUB mesher: the skin has no balls");
   check_skin_is_smooth(skin);
   const BlockLayout layout = choose_blocks(skin, topology, params);
+  std::string failure;  // why the blocks' mesh was not kept
   if (layout.slabs.size() > 1) {
-    std::string failure;
     try {
       RubResult res;
       MeshedSamples ms = mesh_in_blocks(skin, topology, params, layout, res.stats);
@@ -308,17 +308,15 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
     } catch (const BlockOverflow&) {
       failure = "found skin its first phase left unsampled farther from a slab than the blocks allow";
     }
-    // The blocks' result would not be the closed mesh the theory promises: mesh it whole.
-    RubResult res;
-    MeshedSamples ms = mesh_serially(skin, topology, params, res);
-    assemble_mesh(ms, topology, res);
-    res.warnings.insert(res.warnings.begin(), "meshing in " + std::to_string(layout.slabs.size()) + " blocks " +
-                                                  failure + "; meshed again in one triangulation");
-    return res;
   }
+  // One triangulation; after blocks whose result would not be the closed mesh the theory
+  // promises, the whole skin again.
   RubResult res;
   MeshedSamples ms = mesh_serially(skin, topology, params, res);
   assemble_mesh(ms, topology, res);
+  if (!failure.empty())
+    res.warnings.insert(res.warnings.begin(), "meshing in " + std::to_string(layout.slabs.size()) + " blocks " +
+                                                  failure + "; meshed again in one triangulation");
   return res;
 }
 
