@@ -23,7 +23,7 @@ target_link_libraries(skinmesh_app_common
 add_executable(skinmesh skinmesh.cpp volume_command.cpp compare_backends.cpp)
 target_link_libraries(skinmesh PRIVATE
   skinmesh_app_common skinmesh_io skinmesh_surface skinmesh_volume
-  ${SKINMESH_CLI11} nlohmann_json::nlohmann_json skinmesh_warnings)
+  ${SKINMESH_CLI11} nlohmann_json::nlohmann_json TBB::tbb skinmesh_warnings)
 target_compile_definitions(skinmesh PRIVATE SKINMESH_VERSION="${PROJECT_VERSION}")
 
 # One source a table (bench/*_table.cpp), what they share, and the goals in one table (goals.hpp).

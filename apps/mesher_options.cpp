@@ -56,12 +56,12 @@ void add_block_options(CLI::App& command, surface::RubParameters& params) {
   command
       .add_option("--block-width", params.block_width,
                   "Mesh the surface in slabs of this width (Angstrom) along the longest axis, concurrently, each in "
-                  "its own triangulation; 0 = chosen from the molecule (one block below about 150,000 samples), "
+                  "its own triangulation; 0 = chosen from the molecule (one block below about a million samples), "
                   "< 0 = never; the mesh depends on the slabs, not on --threads")
       ->check(number_check([](double v) { return std::isfinite(v); }, "FINITE", "must be a finite number"))
       ->capture_default_str();
   command
-      .add_option("--threads", params.threads, "Threads for meshing in blocks; 0 = every core")
+      .add_option("--threads", params.threads, "Threads for every parallel phase (skin model, meshing in blocks, checks, writers); 0 = every core")
       ->check(number_check([](double v) { return v >= 0 && v <= 4096; }, "[0,4096]", "must be between 0 and 4096"))
       ->capture_default_str();
 }

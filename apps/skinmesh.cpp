@@ -23,6 +23,7 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
 
 #include "cli_checks.hpp"
 #include "huge_pages.hpp"
@@ -356,6 +357,12 @@ struct SurfaceTimings {
   double total() const { return read + model + topology + meshing + quality + write; }
 };
 
+// Peak resident memory when each phase ended, in MB (SurfacePipelinePeaks): running peaks, so
+// each covers its phase and every one before it.
+struct SurfacePeaks {
+  double read = 0.0, model = 0.0, topology = 0.0, meshing = 0.0, quality = 0.0, write = 0.0;
+};
+
 // Every figure `surface` reports, gathered first so text and JSON print the same numbers.
 struct SurfaceReport {
   SurfaceOptions options;
@@ -367,6 +374,7 @@ struct SurfaceReport {
   skinmesh::surface::SurfaceQuality quality;
   std::optional<bool> self_intersects;  // unset when the test was skipped
   SurfaceTimings seconds;
+  SurfacePeaks peak_mb_after;
   double peak_memory_mb = 0.0;
   std::vector<std::string> warnings;
   bool checks_passed = false;
@@ -487,6 +495,9 @@ skinmesh::surface::SurfaceMesh mesh_skin(const SurfaceOptions& options, const sk
   report.seconds.model = surface.seconds.model;
   report.seconds.topology = surface.seconds.topology;
   report.seconds.meshing = surface.seconds.mesh;
+  report.peak_mb_after.model = surface.peak_mb.model;
+  report.peak_mb_after.topology = surface.peak_mb.topology;
+  report.peak_mb_after.meshing = surface.peak_mb.mesh;
   report.mesher = surface.rub.stats;
   for (const std::string& warning : surface.rub.warnings) {
     if (!options.output.quiet) std::cerr << kProgram << ": warning: " << warning << '\n';
@@ -501,6 +512,7 @@ void check_mesh(const skinmesh::surface::SurfaceMesh& mesh, const SurfaceOptions
   report.quality = skinmesh::surface::surface_quality(mesh);
   if (!options.skip_self_intersection) report.self_intersects = skinmesh::surface::self_intersects(mesh);
   report.seconds.quality = progress.end();
+  report.peak_mb_after.quality = skinmesh::apps::peak_memory_mb();
 }
 
 SurfaceReport make_surface_report(const SurfaceOptions& options, Progress& progress) {
@@ -512,6 +524,7 @@ SurfaceReport make_surface_report(const SurfaceOptions& options, Progress& progr
   progress.begin("reading " + options.input.path);
   const skinmesh::io::Molecule molecule = skinmesh::apps::read_input_molecule(options.input);
   report.seconds.read = progress.end();
+  report.peak_mb_after.read = skinmesh::apps::peak_memory_mb();
   if (!options.output.quiet) skinmesh::apps::print_warnings(molecule, kProgram);
   report.format = molecule.format;
   report.atoms_read = molecule.size();
@@ -530,7 +543,7 @@ SurfaceReport make_surface_report(const SurfaceOptions& options, Progress& progr
     report.seconds.write = progress.end();
   }
 
-  report.peak_memory_mb = skinmesh::apps::peak_memory_mb();
+  report.peak_memory_mb = report.peak_mb_after.write = skinmesh::apps::peak_memory_mb();
   return report;
 }
 
@@ -656,6 +669,13 @@ Json surface_json(const SurfaceReport& r) {
         {"quality", r.seconds.quality},
         {"write", r.seconds.write}}},
       {"peak_memory_mb", r.peak_memory_mb},
+      {"peak_memory_mb_after",
+       {{"read", r.peak_mb_after.read},
+        {"model", r.peak_mb_after.model},
+        {"topology", r.peak_mb_after.topology},
+        {"meshing", r.peak_mb_after.meshing},
+        {"quality", r.peak_mb_after.quality},
+        {"write", r.peak_mb_after.write}}},
       {"warnings", r.warnings}};
 }
 
@@ -758,7 +778,10 @@ void print_surface_cost_lines(const SurfaceReport& r, std::ostream& out) {
                      << " s, topology " << s.topology << " s, meshing " << s.meshing << " s\n";
   label(out, "") << "quality " << s.quality << " s, write " << s.write << " s; total " << s.total()
                  << " s\n";
-  label(out, "peak memory") << std::setprecision(1) << r.peak_memory_mb << " MB\n";
+  const SurfacePeaks& p = r.peak_mb_after;
+  label(out, "peak memory") << std::setprecision(1) << r.peak_memory_mb << " MB; by the end of read " << p.read
+                            << ", model " << p.model << ", topology " << p.topology << ", meshing " << p.meshing
+                            << ", quality " << p.quality << " MB\n";
 }
 
 void print_surface_text(const SurfaceReport& r, std::ostream& out) {
@@ -771,6 +794,10 @@ void print_surface_text(const SurfaceReport& r, std::ostream& out) {
 }
 
 int run_surface(const SurfaceOptions& options) {
+  // --threads bounds every TBB phase, not the blocks alone, so a one-thread run is one thread.
+  std::optional<tbb::global_control> threads;
+  if (options.rub.threads > 0)
+    threads.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(options.rub.threads));
   Progress progress(kProgram, options.output.quiet);
   const SurfaceReport report = make_surface_report(options, progress);
   const Json json = surface_json(report);

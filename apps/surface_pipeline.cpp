@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "molecule_input.hpp"
+#include "peak_memory.hpp"
 #include "stopwatch.hpp"
 
 namespace skinmesh::apps {
@@ -38,16 +39,19 @@ SkinSurface mesh_molecule_surface(const io::Molecule& molecule, const surface::S
   built.emplace(build_skin_model(molecule, centres, skin));
   const surface::SkinModel& model = *built;
   result.seconds.model = model_phase.end();
+  result.peak_mb.model = peak_memory_mb();
   result.balls = model.num_balls();
   if (hooks.check_model) hooks.check_model(model);
 
   Phase topology_phase(hooks.progress, "computing the topology");
   result.topology = surface::compute_topology(model);
   result.seconds.topology = topology_phase.end();
+  result.peak_mb.topology = peak_memory_mb();
 
   Phase mesh_phase(hooks.progress, "meshing the surface");
   result.rub = surface::rub_mesh(model, result.topology, rub);
   result.seconds.mesh = mesh_phase.end();
+  result.peak_mb.mesh = peak_memory_mb();
   if (hooks.keep_model) result.model = std::move(built);
   return result;
 }

@@ -19,11 +19,18 @@ struct SurfacePipelineSeconds {
   double total() const { return model + topology + mesh; }
 };
 
+// The process's peak resident memory (peak_memory.hpp) when each phase ended, in MB: each figure
+// covers that phase and all before it, so a step from one to the next is the phase's own growth.
+struct SurfacePipelinePeaks {
+  double model = 0.0, topology = 0.0, mesh = 0.0;
+};
+
 struct SkinSurface {
   std::size_t balls = 0;  // atoms with a skin ball (SkinModel::num_balls)
   surface::SkinTopology topology;
   surface::RubResult rub;  // the mesh, with the mesher's retained triangulation and warnings
   SurfacePipelineSeconds seconds;
+  SurfacePipelinePeaks peak_mb;
   std::optional<surface::SkinModel> model;  // with SurfacePipelineHooks::keep_model only
 };
 

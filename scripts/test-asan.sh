@@ -13,14 +13,15 @@ jobs="$(nproc 2>/dev/null || echo 2)"
 # writers and surface quality, and the mesher's Delaunay insertion held against CGAL's:
 # minutes under the sanitizers, not the hour of the whole suite.
 SUITES=(test_io test_hash_grid test_skin_model test_topology test_surface_io test_surface_quality test_rub_delaunay)
-# Tests CTest knows in this build that are not GoogleTest cases of the suites above; the
+# Tests CTest knows in this build that are not GoogleTest cases of the suites above (the CLI
+# scripts need the skinmesh binary, not built here); the
 # reading-speed bound, which measures the Release build and not a sanitized one; and the
 # skin-model and topology sweeps that take from half a minute to several minutes each under
 # the sanitizers (their code is exercised by the other cases of the same suites). The suites
 # not built here stand in CTest as NAME_NOT_BUILT placeholders (gtest_discover_tests). The
 # reader case of bytes >= 0x80 in a PDB record runs into gemmi's signed shift (util.hpp), which
 # this build halts on and the fuzz targets suppress (tests/fuzz/ubsan.supp says why).
-EXCLUDE='^(pb_solver\..*|apbs_skin_maps|skinmesh_(surface|volume)_exit_codes|Io\.MillionAtomXyzrGzIsFast|.*_NOT_BUILT'
+EXCLUDE='^(pb_solver\..*|apbs_skin_maps|skinmesh_.*|Io\.MillionAtomXyzrGzIsFast|.*_NOT_BUILT'
 EXCLUDE+='|IoBadInput\.GemmiLineNumberPastTheEndNamesNoLine'
 EXCLUDE+='|SkinModelContinuity\.LocalLengthScaleIsContinuousOnTheSkin|SkinModel(Lipschitz|Projection|Curvature|Reference)\..*'
 EXCLUDE+='|TopologyVsCgal\..*)$'

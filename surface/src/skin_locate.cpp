@@ -1,9 +1,12 @@
 // Point location in the mixed complex: a walk from cell to cell across violated facets.
 // Each facet is the plane aff((1-s) delta_X + s nu_Y) between mu_X and mu_Y, Y = X + v; its
 // normal is the part of (c_v - c_a) orthogonal to lin(delta_X), and it passes through
-// (1-s) z_X + s z_Y. Both cells compute it from the same arguments, so the walk never sees a
+// (1-s) z_X + s z_Y. It is computed once and read from both cells, so the walk never sees a
 // point on both sides of one facet.
 #include <cmath>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "skin_model_impl.hpp"
 
@@ -37,23 +40,20 @@ FacetPlane SkinModel::Impl::facet_plane(CellId x, CellId y, int v) const {
 
 void SkinModel::Impl::build_facets() {
   const CellId n = dim_begin[4];
-  std::vector<int> count(n + 1, 0);
-  for (CellId x = 0; x < n; ++x)
-    for (int j = up_begin[x]; j < up_begin[x + 1]; ++j) {
-      ++count[x + 1];
-      ++count[up_cell[j] + 1];
-    }
-  facet_begin.assign(n + 1, 0);
-  for (CellId c = 0; c < n; ++c) facet_begin[c + 1] = facet_begin[c] + count[c + 1];
-  facets.resize(facet_begin[n]);
-  std::vector<int> fill(facet_begin.begin(), facet_begin.end() - 1);
-  for (CellId x = 0; x < n; ++x)
-    for (int j = up_begin[x]; j < up_begin[x + 1]; ++j) {
-      const CellId y = up_cell[j];
-      const FacetPlane p = facet_plane(x, y, up_vertex[j]);
-      facets[fill[x]++] = {p, y, +1.0};  // x is the lower cell: beyond means h > 0
-      facets[fill[y]++] = {p, x, -1.0};
-    }
+  plane.resize(up_cell.size());
+  down_pair.assign(n, {-1, -1, -1, -1});
+  // Every pair is written by its lower cell only, and every (y, i) slot by the one face it names:
+  // the loop runs in parallel and gives the same arrays on any thread count.
+  tbb::parallel_for(tbb::blocked_range<CellId>(0, n, 4096), [&](const tbb::blocked_range<CellId>& r) {
+    for (CellId x = r.begin(); x != r.end(); ++x)
+      for (int j = up_begin[x]; j < up_begin[x + 1]; ++j) {
+        const CellId y = up_cell[j];
+        plane[j] = facet_plane(x, y, up_vertex[j]);
+        // x omits exactly one vertex of y: that vertex's slot names the pair from y's side.
+        for (int i = 0; i < 4; ++i)
+          if (down[y][i] == x) down_pair[y][i] = j;
+      }
+  });
 }
 
 CellId SkinModel::Impl::start_cell(const Vec3& x) const {

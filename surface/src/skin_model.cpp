@@ -9,6 +9,8 @@
 #include <string>
 
 #include <Eigen/Dense>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "skin_model_impl.hpp"
 
@@ -223,12 +225,15 @@ SkinModel::SkinModel(const std::vector<Vec3>& centers, const std::vector<double>
   m.weight.resize(n);
   m.axis.resize(n);
   m.down.assign(n, {-1, -1, -1, -1});
+  // Each cell's focus depends on its own key only: computed in parallel, the same on any count.
   for (int k = 0; k < 4; ++k)
-    for (std::size_t i = 0; i < keys[k].size(); ++i) {
-      const CellId c = m.dim_begin[k] + static_cast<CellId>(i);
-      m.verts[c] = keys[k][i];
-      compute_focus(m.centers, m.weights, keys[k][i], k, m.focus[c], m.weight[c], m.axis[c]);
-    }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, keys[k].size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const CellId c = m.dim_begin[k] + static_cast<CellId>(i);
+        m.verts[c] = keys[k][i];
+        compute_focus(m.centers, m.weights, keys[k][i], k, m.focus[c], m.weight[c], m.axis[c]);
+      }
+    });
   for (CellId c = 0; c < m.dim_begin[1]; ++c) m.ball_cell[m.verts[c][0]] = c;
   m.hidden = static_cast<std::size_t>(nb) - keys[0].size();
 

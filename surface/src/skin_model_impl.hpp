@@ -60,13 +60,6 @@ struct FacetPlane {
   double offset;
 };
 
-// A facet as seen from one of its two cells: side * h(x) > 0 means x lies beyond it, in neighbor.
-struct CellFacet {
-  FacetPlane plane;
-  CellId neighbor;
-  double side;
-};
-
 // Largest condition number (estimate) a double construction may have before it is done exactly.
 constexpr double kMaxCondition = 1e6;
 
@@ -94,10 +87,11 @@ struct SkinModel::Impl {
   std::vector<CellId> up_cell;
   std::vector<int> up_vertex;                   // the ball the coface adds
   std::vector<CellId> ball_cell;                // ball -> its vertex cell, -1 when hidden
-  // Facets of every cell (CSR), each plane computed once and stored in both of its cells so the
-  // two sides see bit-identical planes and the walk is consistent.
-  std::vector<int> facet_begin;
-  std::vector<CellFacet> facets;
+  // The facet of each (face, coface) pair, indexed like up_cell: one plane seen from both of its
+  // cells, so the two sides agree bit for bit and the walk is consistent. Stored once, as the
+  // largest array of the model (about 80 pairs a ball).
+  std::vector<FacetPlane> plane;
+  std::vector<std::array<int, 4>> down_pair;    // down_pair[c][i]: the pair (down[c][i], c), -1 padded
 
   int dim(CellId c) const {
     int k = 0;
@@ -128,10 +122,15 @@ struct SkinModel::Impl {
   Vec3 gradient_in(CellId c, const Vec3& x) const;
 };
 
+// The facets below c (its faces, by ascending id) and then above it (its cofaces); side * h(x) > 0
+// means x lies beyond the facet, in the neighbour.
 template <class Visit>
 void SkinModel::Impl::for_each_facet(CellId c, const Vec3& x, Visit&& visit) const {
   (void)x;
-  for (int j = facet_begin[c]; j < facet_begin[c + 1]; ++j) visit(facets[j].neighbor, facets[j].plane, facets[j].side);
+  // A vertex cell has no faces (its down entries are -1); face i of a k-cell omits vertex i.
+  if (c >= dim_begin[1])
+    for (int i = dim(c); i >= 0; --i) visit(down[c][i], plane[down_pair[c][i]], -1.0);
+  for (int j = up_begin[c]; j < up_begin[c + 1]; ++j) visit(up_cell[j], plane[j], +1.0);
 }
 
 // The implementation behind a model, for the library's algorithms (topology.cpp).
