@@ -21,9 +21,9 @@ std::string rounded(double value) {
   return text.str();
 }
 
-constexpr double kModelBytesPerBall = 14e3;
+constexpr double kModelBytesPerBall = 9.5e3;
 constexpr double kBytesPerSample = 1.6e3;
-constexpr double kBlockBytesPerSample = 1.0e3;
+constexpr double kBlockBytesPerSample = 0.7e3;
 
 double physical_memory_bytes() {
   const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
@@ -31,6 +31,11 @@ double physical_memory_bytes() {
 }
 
 }  // namespace
+
+double max_samples_in_one_triangulation(const surface::SkinModel& model) {
+  const double free_bytes = 0.9 * physical_memory_bytes() - kModelBytesPerBall * static_cast<double>(model.num_balls());
+  return std::max(0.0, std::min(kMaxSurfaceSamples, free_bytes / kBytesPerSample));
+}
 
 double estimate_min_tets(const surface::SkinModel& model, const volume::VolumeParameters& params) {
   if (!(params.max_volume > 0) || model.num_balls() == 0) return 0;
@@ -45,18 +50,19 @@ void check_run_size(const surface::SkinModel& model, const surface::RubParameter
                     const volume::VolumeParameters* volume, bool force) {
   if (force) return;
   const double samples = surface::estimate_samples(model, rub.gamma);
-  // In blocks (the default for a surface this large) the mesher holds about 0.65 kB a sample.
+  // In blocks (the default for a surface this large) the mesher holds about 0.5 kB a sample.
   const bool blocks = surface::meshes_in_blocks(model, rub, samples);
   const double bound = blocks ? kMaxSurfaceSamplesInBlocks : kMaxSurfaceSamples;
   if (samples > bound)
     throw CLI::ValidationError("--epsilon/--gamma",
                                "the surface would need about " + rounded(samples) + " samples (gamma " +
                                    rounded(rub.gamma) + "), more than the " + rounded(bound) +
-                                   " that fit in memory (about " + (blocks ? "0.65" : "1.6") +
+                                   " that fit in memory (about " + (blocks ? "0.7" : "1.6") +
                                    " kB each); raise --epsilon/--gamma, or --force to try anyway");
-  // The skin model itself (regular triangulation and mixed complex) holds about 14 kB a ball
-  // (1f2n 11.8, 1ihm 13.6, measured after its topology); in blocks the mesher added 0.65 kB a
-  // sample on 1f2n, and more on 1ihm (931 cavities), which ran out of 24 GB: 1 kB is assumed.
+  // The skin model itself (regular triangulation and mixed complex) holds about 9 kB a ball
+  // (1f2n: 2,440 MB by the end of its topology, 271,560 balls); in blocks the mesher added
+  // 0.49 kB a sample on 1f2n on 2 threads, and the estimate falls short of the samples meshed by
+  // up to a fifth (1ihm): 0.7 kB is assumed.
   const double gb = (kModelBytesPerBall * static_cast<double>(model.num_balls()) +
                      (blocks ? kBlockBytesPerSample : kBytesPerSample) * samples) / 1e9;
   const double machine_gb = physical_memory_bytes() / 1e9;

@@ -9,7 +9,7 @@
 //     grading's sizing field alone makes meshes of the surface's size).
 // Bounds: kMaxSurfaceSamples and kMaxTets, about 16 GB each at the measured 1.6 kB a sample
 // (mesher in one triangulation) and 0.4 kB a tet (either backend); in blocks the mesher holds
-// about 0.65 kB a sample (1f2n), kMaxSurfaceSamplesInBlocks.
+// about 0.5 kB a sample (1f2n), kMaxSurfaceSamplesInBlocks.
 #pragma once
 
 #include <cstddef>
@@ -26,6 +26,11 @@ constexpr double kMaxTets = 4e7;
 
 // 0 when max_volume is 0 (no bound to estimate from).
 double estimate_min_tets(const surface::SkinModel& model, const volume::VolumeParameters& params);
+
+// The most estimated samples the mesher may take in one triangulation beside this model
+// (kMaxSurfaceSamples, or fewer where the machine's memory is smaller): the bound on meshing
+// again in one triangulation after blocks fail (RubParameters::max_fallback_samples).
+double max_samples_in_one_triangulation(const surface::SkinModel& model);
 
 // Throws CLI::ValidationError (exit 105) naming the estimate, the bound and --force when an
 // estimate is above its bound and force is false. volume may be null (surface only).

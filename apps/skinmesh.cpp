@@ -482,6 +482,8 @@ skinmesh::surface::SurfaceMesh mesh_skin(const SurfaceOptions& options, const sk
   hooks.progress = &progress;
   hooks.check_model = [&](const skinmesh::surface::SkinModel& model) {
     skinmesh::apps::check_run_size(model, params, nullptr, options.force);
+    // params is the object mesh_molecule_surface meshes with: the bound applies to this run.
+    if (!options.force) params.max_fallback_samples = std::max(1.0, skinmesh::apps::max_samples_in_one_triangulation(model));
     const double min_width = skinmesh::surface::min_block_width(model);
     if (params.block_width > 0 && params.block_width < min_width)
       throw CLI::ValidationError("--block-width", "is " + option_text(params.block_width) + " A, below the " +
@@ -657,6 +659,7 @@ Json surface_json(const SurfaceReport& r) {
         {"blocks", r.mesher.blocks},
         {"halo_insertions", r.mesher.halo_insertions},
         {"wide_blocks", r.mesher.wide_blocks},
+        {"repaired_blocks", r.mesher.repaired_blocks},
         {"peak_block_cells", r.mesher.peak_block_cells},
         {"seconds_sampling", r.mesher.seconds_meshing},
         {"seconds_restricted_triangles", r.mesher.seconds_cleanup}}},

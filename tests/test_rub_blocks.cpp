@@ -17,6 +17,9 @@
 
 using namespace skinmesh::test;
 using skinmesh::surface::compute_topology;
+using skinmesh::surface::RubStats;
+using skinmesh::surface::Shell;
+using skinmesh::surface::SurfaceProbe;
 using skinmesh::surface::min_block_width;
 using skinmesh::surface::rub_mesh;
 using skinmesh::surface::shell_points;
@@ -33,16 +36,38 @@ RubParameters narrowest_blocks(const SkinModel& skin, int threads) {
   return rp;
 }
 
+// The topology with no seed below the first slab's upper edge plus `margin` (no shell seed, no
+// probe of a ball there): that slab's first phase finds no skin, as when a slab's edges cut a
+// piece of skin off from every probe that would seed it. The first slab is a whole width wide.
+SkinTopology without_first_slab_seeds(const SkinModel& skin, SkinTopology topo, double width, double margin) {
+  const auto box = skin.bounding_box();
+  int axis = 0;
+  (box[1] - box[0]).maxCoeff(&axis);
+  const double to = box[0][axis] + width + margin;  // the first cut, as choose_blocks makes it
+  for (Shell& shell : topo.shells)
+    if (shell.seed[axis] < to) shell.seed_cell = -1;
+  std::vector<SurfaceProbe> kept;
+  for (const SurfaceProbe& p : topo.probes)
+    if (skin.ball_center(static_cast<std::size_t>(p.ball))[axis] >= to) kept.push_back(p);
+  topo.probes = kept;
+  return topo;
+}
+
 // Meshes the molecule in blocks and serially; checks the blocked mesh fully and holds its
-// shells and topology against the serial one's.
-void check_blocked_against_serial(const std::string& file, double probe, std::size_t min_blocks) {
+// shells and topology against the serial one's. strip_margin >= 0: the blocks see the topology
+// without_first_slab_seeds (with that margin). The blocks' statistics go to *stats when given.
+void check_blocked_against_serial(const std::string& file, double probe, std::size_t min_blocks,
+                                  double strip_margin = -1, RubStats* stats = nullptr) {
   SCOPED_TRACE(file + " probe " + std::to_string(probe));
   const Atoms atoms = load_molecule(file);
   const SkinParameters sp{probe, kShrink};
   const SkinModel skin(atoms.centers, atoms.radii, sp);
   const SkinTopology topo = compute_topology(skin);
   const RubParameters rp = narrowest_blocks(skin, 2);
-  Meshed blocked{SkinModel(atoms.centers, atoms.radii, sp), topo, rub_mesh(skin, topo, rp)};
+  if (stats) *stats = RubStats();
+  const SkinTopology seeds = strip_margin >= 0 ? without_first_slab_seeds(skin, topo, rp.block_width, strip_margin) : topo;
+  Meshed blocked{SkinModel(atoms.centers, atoms.radii, sp), topo, rub_mesh(skin, seeds, rp)};
+  if (stats) *stats = blocked.result.stats;
   ASSERT_GE(blocked.result.stats.blocks, min_blocks) << "the skin was not cut into blocks";
   EXPECT_GT(blocked.result.stats.halo_insertions, 0u);
   expect_no_warnings(blocked, file);  // a fallback to one triangulation would warn
@@ -77,6 +102,16 @@ TEST(RubBlocks, LysozymeAtTheNarrowestSlabs) { check_blocked_against_serial("2lz
 
 // 64 shells, 63 of them voids; the narrow slabs cut many voids in two.
 TEST(RubBlocks, LysozymeProbe0EveryVoidAcrossTheSeams) { check_blocked_against_serial("2lzt.pqr", 0.0, 4); }
+
+// Skin a slab's first phase left unsampled is found by its neighbour's second phase, beyond its
+// reach, and sampled by running that slab again from the front the neighbour leaves: the mesh
+// is then as complete as without the cut, with no fallback to one triangulation.
+TEST(RubBlocks, SkinASlabLeftUnsampledIsRepaired) {
+  RubStats stats;
+  check_blocked_against_serial("2lzt.pqr", 1.4, 3, 12.0, &stats);
+  EXPECT_GE(stats.repaired_blocks, 1u);
+  EXPECT_GE(stats.wide_blocks, 1u);
+}
 
 // The blocks' result depends on the slabs alone: one thread and two give the same bits.
 TEST(RubBlocks, SameMeshForOneAndTwoThreads) {

@@ -51,6 +51,7 @@ struct BlockSamples {
   std::vector<int> shell;
   RubStats stats;
   std::size_t cells = 0;  // of its triangulation at the end
+  int overflow_sides = 0;  // skin left unsampled beyond the wide reach: 1 below the slab, 2 above
 };
 
 // Neighbour samples in spatial order, with where they came from.
@@ -88,12 +89,22 @@ class BlockProgress {
   std::mutex mutex_;
 };
 
-// Samples one slab: the neighbours' samples first (phase 2), then the front they leave, then the
-// slab's own seeds. Throws ScaffoldConflict as the serial mesher does.
+// How a block run treats its slab: the first sampling (seeded, overflow raises BlockOverflow),
+// the same with the wide reach (overflow recorded), or a repair (no seeds, overflow recorded).
+struct BlockRun {
+  const BlockLayout::Reach* far;
+  bool seeds = true;
+  bool record_overflow = false;
+};
+
+// Samples one slab: the neighbours' samples first (phase 2 and repairs, where the slab's own are
+// among them), then the front they leave, then the slab's own seeds. Returns the new samples
+// only. Throws ScaffoldConflict as the serial mesher does.
 BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
-                          const BlockLayout& layout, std::size_t b, const BlockLayout::Reach& far,
+                          const BlockLayout& layout, std::size_t b, const BlockRun& run,
                           const ScaffoldPoints* scaffold, const std::vector<const BlockSamples*>& neighbours,
                           BlockProgress& progress) {
+  const BlockLayout::Reach& far = *run.far;
   const Slab& slab = layout.slabs[b];
   const bool second_phase = !neighbours.empty();
   const double reach = second_phase ? far.reach : 0.0;
@@ -103,6 +114,7 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
   const Window window{layout.axis, slab.lo - reach, slab.hi + reach, slab.lo - alarm, slab.hi + alarm};
   const Window seen{layout.axis, slab.lo - far.halo, slab.hi + far.halo};
   State st(skin, params);
+  st.record_overflow = run.record_overflow;
   start_triangulation(st, scaffold, [&](const Vec3& p) { return seen.contains(p); });
   const std::size_t bound = insertion_bound(skin, params);
   std::size_t reported = 0;
@@ -130,13 +142,14 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
 
   // Seeds: each shell's own seed when it lies here, then the probes' crossings.
   std::vector<ShellPoint> seeds;
-  for (std::size_t i = 0; i < topology.shells.size(); ++i) {
+  for (std::size_t i = 0; i < topology.shells.size() && run.seeds; ++i) {
     const Shell& shell = topology.shells[i];
     if (shell.seed_cell >= 0 && window.contains(shell.seed))
       seeds.push_back({shell.seed, skin.locate(shell.seed, shell.seed_cell), static_cast<int>(i)});
   }
-  for (const ShellPoint& sp : shell_points(skin, topology, layout.axis, window.lo - far.halo, window.hi + far.halo))
-    if (window.contains(sp.point)) seeds.push_back(sp);
+  if (run.seeds)
+    for (const ShellPoint& sp : shell_points(skin, topology, layout.axis, window.lo - far.halo, window.hi + far.halo))
+      if (window.contains(sp.point)) seeds.push_back(sp);
   for (const ShellPoint& sp : seeds) {
     st.current_shell = sp.shell;
     if (seed_triangle(st, sp.point, sp.cell)) ++st.stats.seeds;
@@ -153,28 +166,35 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
   st.stats.scaffold_points = st.scaffold.pos.size();
   out.stats = st.stats;
   out.cells = st.dt.number_of_cells();
+  out.overflow_sides = st.overflow_sides;
   return out;
 }
 
 // sample_block with the scaffold, or without it when a sample came too close to a scaffold
-// point (as the serial mesher falls back); with the narrow reach, or the wide one when the
-// narrow one overflows.
+// point (as the serial mesher falls back). A first sampling takes the narrow reach, or the wide
+// one when the narrow one overflows; a repair (repair = true) takes the wide one at once.
 BlockSamples sample_block_safely(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
                                  const BlockLayout& layout, std::size_t b, const ScaffoldPoints* scaffold,
-                                 const std::vector<const BlockSamples*>& neighbours, BlockProgress& progress) {
-  const auto sample = [&](const BlockLayout::Reach& far) {
+                                 const std::vector<const BlockSamples*>& neighbours, BlockProgress& progress,
+                                 bool repair = false) {
+  const auto sample = [&](const BlockRun& run) {
     try {
-      return sample_block(skin, topology, params, layout, b, far, scaffold, neighbours, progress);
+      return sample_block(skin, topology, params, layout, b, run, scaffold, neighbours, progress);
     } catch (const ScaffoldConflict&) {
-      BlockSamples out = sample_block(skin, topology, params, layout, b, far, nullptr, neighbours, progress);
+      BlockSamples out = sample_block(skin, topology, params, layout, b, run, nullptr, neighbours, progress);
       out.stats.scaffold_dropped = true;
       return out;
     }
   };
+  if (repair) {
+    BlockSamples out = sample({&layout.wide, false, true});
+    ++out.stats.repaired_blocks;
+    return out;
+  }
   try {
-    return sample(layout.narrow);
+    return sample({&layout.narrow, true, false});
   } catch (const BlockOverflow&) {
-    BlockSamples out = sample(layout.wide);
+    BlockSamples out = sample({&layout.wide, true, true});
     ++out.stats.wide_blocks;
     return out;
   }
@@ -258,6 +278,58 @@ void add_stats(RubStats& total, const RubStats& s) {
   total.seconds_delaunay += s.seconds_delaunay;
   total.halo_insertions += s.halo_insertions;
   total.wide_blocks += s.wide_blocks;
+  total.repaired_blocks += s.repaired_blocks;
+}
+
+// Skin that a block found left unsampled beyond its wide reach lies in a neighbouring slab whose
+// own seeds never reached it (a piece of skin cut off by the slab's edges). That slab is run
+// again with its own and its neighbours' samples, which give the open front there, and no
+// seeds; its new samples are appended to its own. The slabs run again in one pass share a
+// parity (every one flagged by a block of the other), so none is next to another; a repair that
+// overflows in turn flags its own neighbours for the next pass. Still open after kRepairPasses:
+// BlockOverflow.
+constexpr int kRepairPasses = 8;
+
+template <class Arena>
+void repair_blocks(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
+                   const BlockLayout& layout, const ScaffoldPoints* scaffold, Arena& arena,
+                   std::vector<BlockSamples>& blocks, BlockProgress& progress) {
+  const std::size_t n = blocks.size();
+  std::vector<int> sides(n);
+  for (std::size_t b = 0; b < n; ++b) sides[b] = blocks[b].overflow_sides;
+  for (int pass = 0;; ++pass) {
+    std::vector<std::size_t> targets;
+    for (std::size_t b = 0; b < n; ++b) {
+      if ((sides[b] & 1) && b > 0) targets.push_back(b - 1);
+      if ((sides[b] & 2) && b + 1 < n) targets.push_back(b + 1);
+    }
+    std::sort(targets.begin(), targets.end());
+    targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
+    if (targets.empty()) return;
+    if (pass == kRepairPasses) throw BlockOverflow{};
+    std::fill(sides.begin(), sides.end(), 0);
+    std::vector<BlockSamples> added(targets.size());
+    for_each_block(arena, targets.size(), [&](std::size_t i) {
+      const std::size_t b = targets[i];
+      std::vector<const BlockSamples*> seen;
+      if (b > 0) seen.push_back(&blocks[b - 1]);
+      seen.push_back(&blocks[b]);
+      if (b + 1 < n) seen.push_back(&blocks[b + 1]);
+      added[i] = sample_block_safely(skin, topology, params, layout, b, scaffold, seen, progress, true);
+    });
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+      BlockSamples& bl = blocks[targets[i]];
+      const BlockSamples& a = added[i];
+      bl.pos.insert(bl.pos.end(), a.pos.begin(), a.pos.end());
+      bl.normal.insert(bl.normal.end(), a.normal.begin(), a.normal.end());
+      bl.rho.insert(bl.rho.end(), a.rho.begin(), a.rho.end());
+      bl.cell.insert(bl.cell.end(), a.cell.begin(), a.cell.end());
+      bl.shell.insert(bl.shell.end(), a.shell.begin(), a.shell.end());
+      add_stats(bl.stats, a.stats);
+      bl.cells = std::max(bl.cells, a.cells);
+      sides[targets[i]] = a.overflow_sides;
+    }
+  }
 }
 
 }  // namespace
@@ -357,6 +429,7 @@ MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology
       progress.block_done();
     });
   }
+  repair_blocks(skin, topology, params, layout, sc, arena, blocks, progress);
   stats.scaffold_points = sc ? sc->points.size() : 0;
   scaffold.reset();
   stats.seconds_meshing = seconds_since(t0);

@@ -175,7 +175,14 @@ void advance_front(State& st, std::size_t bound, const Window& window, const std
       continue;
     }
     if (!window.contains(v)) {
-      if (window.alarms(v)) throw BlockOverflow{};
+      // Skin unsampled beyond reach shows as a front the block itself advanced to it: an edge
+      // with a sample inside the window. An edge of the neighbours' samples alone is theirs (near
+      // the halo's cut the block's triangulation may see a front that the full one closes).
+      const bool own_edge = window.contains(st.samples.pos[edge_a(e)]) || window.contains(st.samples.pos[edge_b(e)]);
+      if (own_edge && window.alarms(v)) {
+        if (!st.record_overflow) throw BlockOverflow{};
+        st.overflow_sides |= v[window.axis] < window.lo ? 1 : 2;
+      }
       continue;  // another block's to place
     }
     // The new sample continues the shell of its front edge.
@@ -310,7 +317,15 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
     }
   }
   // One triangulation; after blocks whose result would not be the closed mesh the theory
-  // promises, the whole skin again.
+  // promises, the whole skin again, where it fits.
+  if (!failure.empty() && params.max_fallback_samples > 0) {
+    const double samples = estimate_samples(skin, params.gamma);
+    if (samples > params.max_fallback_samples)
+      throw std::runtime_error("RUB mesher: meshing in " + std::to_string(layout.slabs.size()) + " blocks " + failure +
+                               "; one triangulation of the whole skin (about " + std::to_string(std::lround(samples)) +
+                               " samples) would not fit in memory (at most " +
+                               std::to_string(std::lround(params.max_fallback_samples)) + ")");
+  }
   RubResult res;
   MeshedSamples ms = mesh_serially(skin, topology, params, res);
   assemble_mesh(ms, topology, res);

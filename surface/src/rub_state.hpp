@@ -257,6 +257,10 @@ struct State {
   RubStats stats;
   int current_shell = -1;
   unsigned int star_visit = 0;
+  // Meshing in blocks: when set, a placement in the window's alarm zone is recorded in
+  // overflow_sides (1 below the slab, 2 above) instead of throwing BlockOverflow.
+  bool record_overflow = false;
+  int overflow_sides = 0;
   // Scratch buffers reused by every insertion (allocation was a tenth of the run time).
   std::vector<DT::Facet> scratch_boundary, scratch_internal;
   std::vector<DT::Cell_handle> scratch_cells, scratch_star, scratch_stack;
@@ -328,7 +332,8 @@ void start_triangulation(State& st, const ScaffoldPoints* scaffold,
 // Upper bound on insertions from the skin's area and gamma (RubParameters::max_insertions when set).
 std::size_t insertion_bound(const SkinModel& skin, const RubParameters& params);
 // The region in which the front may place samples: lo <= x[axis] < hi (everywhere by default).
-// A sample it would place outside that but inside [alarm_lo, alarm_hi) throws BlockOverflow.
+// A sample it would place outside that but inside [alarm_lo, alarm_hi), for a front edge with a
+// sample inside the window, throws BlockOverflow (or is recorded: State::record_overflow).
 struct Window {
   int axis = 0;
   double lo = -HUGE_VAL, hi = HUGE_VAL;
@@ -360,7 +365,8 @@ struct BlockLayout {
   double min_width = 0;      // of a slab
   std::vector<Slab> slabs;
 };
-// A second-phase block found skin left unsampled farther than reach from its slab.
+// A second-phase block found skin left unsampled farther than reach from its slab (thrown
+// unless State::record_overflow).
 struct BlockOverflow {};
 BlockLayout choose_blocks(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params);
 struct MeshedSamples {

@@ -48,6 +48,11 @@ struct RubParameters {
   double block_width = 0;
   // Threads for meshing in blocks; 0 uses every core.
   int threads = 0;
+  // Blocks whose mesh is not closed (a seam or a slab's repairs failed) make the whole skin be
+  // meshed again in one triangulation, with a warning; above this many estimated samples
+  // (estimate_samples) that is an error instead, since one triangulation would not fit in memory.
+  // 0: no bound.
+  double max_fallback_samples = 0;
   // Upper bound on sample insertions; 0 derives one from the skin's area and gamma.
   std::size_t max_insertions = 0;
   // Called now and then with (samples so far, parts done, parts in all), parts being the shells,
@@ -96,6 +101,7 @@ struct RubStats {
   std::size_t blocks = 1;            // slabs meshed in their own triangulations
   std::size_t halo_insertions = 0;   // neighbours' samples inserted by second-phase blocks
   std::size_t wide_blocks = 0;       // second-phase blocks that needed the wide reach
+  std::size_t repaired_blocks = 0;   // block runs that sampled skin a neighbour found left unsampled
   std::size_t peak_block_cells = 0;  // cells of the largest block's triangulation
 };
 
