@@ -9,6 +9,7 @@
 
 #include <map>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -111,6 +112,26 @@ TEST(RubBlocks, SkinASlabLeftUnsampledIsRepaired) {
   check_blocked_against_serial("2lzt.pqr", 1.4, 3, 12.0, &stats);
   EXPECT_GE(stats.repaired_blocks, 1u);
   EXPECT_GE(stats.wide_blocks, 1u);
+}
+
+// A mesh in blocks that is not closed is meshed again in one triangulation only below
+// max_fallback_samples; above, the run ends with an error that says why (on a 10^6-atom
+// assembly one triangulation would not fit in memory). Here no block has a seed at all.
+TEST(RubBlocks, FailedBlocksAboveTheFallbackBoundAreAnError) {
+  const Atoms atoms = load_molecule("2lzt.pqr");
+  const SkinModel skin(atoms.centers, atoms.radii, default_skin());
+  SkinTopology topo = compute_topology(skin);
+  topo.probes.clear();
+  for (Shell& shell : topo.shells) shell.seed_cell = -1;
+  RubParameters rp = narrowest_blocks(skin, 2);
+  rp.max_fallback_samples = 1;
+  try {
+    rub_mesh(skin, topo, rp);
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("blocks left a shell open"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("would not fit in memory"), std::string::npos) << e.what();
+  }
 }
 
 // The blocks' result depends on the slabs alone: one thread and two give the same bits.
