@@ -115,10 +115,13 @@ void print_scaling_row(const ScalingRow& row) {
       continue;
     }
     const Json& q = r.report;
-    const double speedup = first && first->ran && r.meshing() > 0 ? first->meshing() / r.meshing() : 0.0;
+    // Against the first thread count's meshing; with one count alone there is nothing to compare.
+    const std::string speedup = first && first->ran && row.runs.size() > 1 && r.meshing() > 0
+                                    ? decimal(first->meshing() / r.meshing(), 2)
+                                    : std::string("-");
     std::cout << q["mesher"].value("blocks", 1) << " | " << integer_text(q.value("triangles", std::size_t{0})) << " | "
               << decimal(r.seconds("model"), 1) << " | " << decimal(r.seconds("topology"), 1) << " | "
-              << decimal(r.meshing(), 1) << " | " << decimal(speedup, 2) << " | " << decimal(r.seconds("quality"), 1)
+              << decimal(r.meshing(), 1) << " | " << speedup << " | " << decimal(r.seconds("quality"), 1)
               << " | " << decimal(r.seconds("write"), 1) << " | " << decimal(r.total(), 1) << " | "
               << decimal(r.peak_mb(), 0) << " | " << bytes_per_sample(r) << " | "
               << decimal(q["angles"].value("min", 0.0), 2) << " | " << (r.passed() ? "pass" : "FAIL") << " |\n";
