@@ -30,10 +30,15 @@ double physical_memory_bytes() {
   return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
 }
 
+// What a run may take: 90 % of the machine's memory; 0 when the machine does not say.
+double usable_memory_bytes() { return 0.9 * physical_memory_bytes(); }
+
 }  // namespace
 
 double max_samples_in_one_triangulation(const surface::SkinModel& model) {
-  const double free_bytes = 0.9 * physical_memory_bytes() - kModelBytesPerBall * static_cast<double>(model.num_balls());
+  const double usable = usable_memory_bytes();
+  if (!(usable > 0)) return kMaxSurfaceSamples;  // unknown memory: the size bound alone, as check_run_size
+  const double free_bytes = usable - kModelBytesPerBall * static_cast<double>(model.num_balls());
   return std::max(0.0, std::min(kMaxSurfaceSamples, free_bytes / kBytesPerSample));
 }
 
@@ -66,7 +71,7 @@ void check_run_size(const surface::SkinModel& model, const surface::RubParameter
   const double gb = (kModelBytesPerBall * static_cast<double>(model.num_balls()) +
                      (blocks ? kBlockBytesPerSample : kBytesPerSample) * samples) / 1e9;
   const double machine_gb = physical_memory_bytes() / 1e9;
-  if (machine_gb > 0 && gb > 0.9 * machine_gb)
+  if (usable_memory_bytes() > 0 && gb > usable_memory_bytes() / 1e9)
     throw CLI::ValidationError("the molecule",
                                "its skin model and surface would need about " + rounded(gb) + " GB (" +
                                    rounded(static_cast<double>(model.num_balls())) + " balls, " + rounded(samples) +

@@ -482,7 +482,8 @@ skinmesh::surface::SurfaceMesh mesh_skin(const SurfaceOptions& options, const sk
   hooks.progress = &progress;
   hooks.check_model = [&](const skinmesh::surface::SkinModel& model) {
     skinmesh::apps::check_run_size(model, params, nullptr, options.force);
-    // params is the object mesh_molecule_surface meshes with: the bound applies to this run.
+    // params is the object mesh_molecule_surface meshes with: the bound applies to this run
+    // (at least 1, since 0 would mean no bound).
     if (!options.force) params.max_fallback_samples = std::max(1.0, skinmesh::apps::max_samples_in_one_triangulation(model));
     const double min_width = skinmesh::surface::min_block_width(model);
     if (params.block_width > 0 && params.block_width < min_width)

@@ -14,8 +14,8 @@ add_library(skinmesh_surface
   src/sample_estimate.cpp
   src/surface_quality.cpp
 )
-# The mixed-complex walk relies on both cells of a facet computing bit-identical planes:
-# forbid contracting a*b+c into FMAs differently at different inlined call sites.
+# The mixed-complex walk relies on both cells of a facet evaluating their one stored plane
+# bit-identically: forbid contracting a*b+c into FMAs differently at different inlined call sites.
 target_compile_options(skinmesh_surface PRIVATE -ffp-contract=off)
 target_include_directories(skinmesh_surface PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
