@@ -61,7 +61,7 @@ void add_block_options(CLI::App& command, surface::RubParameters& params) {
       ->check(number_check([](double v) { return std::isfinite(v); }, "FINITE", "must be a finite number"))
       ->capture_default_str();
   command
-      .add_option("--threads", params.threads, "Threads for every parallel phase (skin model, meshing in blocks, checks, writers); 0 = every core")
+      .add_option("--threads", params.threads, "Threads for every parallel phase (skin model, meshing in blocks, checks); 0 = every core")
       ->check(number_check([](double v) { return v >= 0 && v <= 4096; }, "[0,4096]", "must be between 0 and 4096"))
       ->capture_default_str();
 }
