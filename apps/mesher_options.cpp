@@ -55,10 +55,16 @@ void add_mesher_options(CLI::App& command, surface::RubParameters& params) {
 void add_block_options(CLI::App& command, surface::RubParameters& params) {
   command
       .add_option("--block-width", params.block_width,
-                  "Mesh the surface in slabs of this width (Angstrom) along the longest axis, concurrently, each in "
+                  "Mesh the surface in blocks of this width (Angstrom) along each axis cut, concurrently, each in "
                   "its own triangulation; 0 = chosen from the molecule (one block below about a million samples), "
-                  "< 0 = never; the mesh depends on the slabs, not on --threads")
+                  "< 0 = never; the mesh depends on the blocks, not on --threads")
       ->check(number_check([](double v) { return std::isfinite(v); }, "FINITE", "must be a finite number"))
+      ->capture_default_str();
+  command
+      .add_option("--block-axes", params.block_axes,
+                  "How many axes the blocks cut, longest first: 1 = slabs, 3 = cubes (the smallest triangulations "
+                  "on a large assembly)")
+      ->check(CLI::Range(1, 3))
       ->capture_default_str();
   command
       .add_option("--threads", params.threads, "Threads for every parallel phase (skin model, meshing in blocks, checks); 0 = every core")

@@ -614,6 +614,7 @@ Json checks_json(const SurfaceReport& r) {
 Json surface_options_json(const SurfaceOptions& o) {
   Json j = skinmesh::apps::mesher_options_json(o.rub);
   j["block_width"] = o.rub.block_width;
+  j["block_axes"] = o.rub.block_axes;
   j["threads"] = o.rub.threads;
   j["output"] = o.mesh_path;
   j["report"] = o.report_path;

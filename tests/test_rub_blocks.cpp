@@ -1,12 +1,14 @@
-// Tests of meshing in blocks (RubParameters::block_width, rub_blocks.cpp): slabs sampled in
-// their own triangulations, concurrently, and stitched at their seams. At the narrowest slabs
-// the skin allows (the most seams), the mesh must pass every check the one-triangulation mesh
+// Tests of meshing in blocks (RubParameters::block_width, block_axes, rub_blocks.cpp): blocks of
+// a grid (cubes, or slabs when one axis is cut) sampled in their own triangulations,
+// concurrently, and stitched at their seams. At the narrowest blocks the skin allows (the most
+// seams), the mesh must pass every check the one-triangulation mesh
 // passes (closed, manifold, oriented, one component per shell with the skin's Euler
 // characteristic, no self-intersection, every gamma-ball empty, every triangle restricted
 // Delaunay, the angle bound), have the same shells, and be the same for any thread count.
 // The probe-0 case (64 shells, about 600,000 triangles) takes about a minute.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -27,19 +29,21 @@ using skinmesh::surface::shell_points;
 
 namespace {
 
-// Slabs as narrow as the skin allows, surface only (blocks are not used when the triangulation
-// is retained for the volume stage).
-RubParameters narrowest_blocks(const SkinModel& skin, int threads) {
+// Blocks as narrow as the skin allows along `axes` axes (3: cubes, 1: slabs), surface only
+// (blocks are not used when the triangulation is retained for the volume stage).
+RubParameters narrowest_blocks(const SkinModel& skin, int threads, int axes = 3) {
   RubParameters rp;
   rp.retain_triangulation = false;
   rp.block_width = min_block_width(skin);
+  rp.block_axes = axes;
   rp.threads = threads;
   return rp;
 }
 
-// The topology with no seed below the first slab's upper edge plus `margin` (no shell seed, no
-// probe of a ball there): that slab's first phase finds no skin, as when a slab's edges cut a
-// piece of skin off from every probe that would seed it. The first slab is a whole width wide.
+// The topology with no seed below the first cut of the longest axis plus `margin` (no shell
+// seed, no probe of a ball there): the first layer of blocks finds no skin of its own, as when
+// a block's faces cut a piece of skin off from every probe that would seed it. That layer is a
+// whole width wide.
 SkinTopology without_first_slab_seeds(const SkinModel& skin, SkinTopology topo, double width, double margin) {
   const auto box = skin.bounding_box();
   int axis = 0;
@@ -57,14 +61,14 @@ SkinTopology without_first_slab_seeds(const SkinModel& skin, SkinTopology topo, 
 // Meshes the molecule in blocks and serially; checks the blocked mesh fully and holds its
 // shells and topology against the serial one's. strip_margin >= 0: the blocks see the topology
 // without_first_slab_seeds (with that margin). The blocks' statistics go to *stats when given.
-void check_blocked_against_serial(const std::string& file, double probe, std::size_t min_blocks,
+void check_blocked_against_serial(const std::string& file, double probe, int axes, std::size_t min_blocks,
                                   double strip_margin = -1, RubStats* stats = nullptr) {
-  SCOPED_TRACE(file + " probe " + std::to_string(probe));
+  SCOPED_TRACE(file + " probe " + std::to_string(probe) + ", " + std::to_string(axes) + " axes cut");
   const Atoms atoms = load_molecule(file);
   const SkinParameters sp{probe, kShrink};
   const SkinModel skin(atoms.centers, atoms.radii, sp);
   const SkinTopology topo = compute_topology(skin);
-  const RubParameters rp = narrowest_blocks(skin, 2);
+  const RubParameters rp = narrowest_blocks(skin, 2, axes);
   if (stats) *stats = RubStats();
   const SkinTopology seeds = strip_margin >= 0 ? without_first_slab_seeds(skin, topo, rp.block_width, strip_margin) : topo;
   Meshed blocked{SkinModel(atoms.centers, atoms.radii, sp), topo, rub_mesh(skin, seeds, rp)};
@@ -93,23 +97,28 @@ void check_blocked_against_serial(const std::string& file, double probe, std::si
   EXPECT_NEAR(ratio, 1.0, 0.01) << blocked.result.mesh.vertices.size() << " vertices in blocks, "
                                 << serial.mesh.vertices.size() << " serially";
   print_row(file + " blocks", atoms.centers.size(), blocked, s);
+  std::printf("  %zu blocks, %zu wide, %zu repaired, %zu halo insertions\n", blocked.result.stats.blocks,
+              blocked.result.stats.wide_blocks, blocked.result.stats.repaired_blocks, blocked.result.stats.halo_insertions);
 }
 
 }  // namespace
 
-TEST(RubBlocks, PeptideAtTheNarrowestSlabs) { check_blocked_against_serial("pept.pdb", 1.4, 2); }
+TEST(RubBlocks, PeptideAtTheNarrowestCubes) { check_blocked_against_serial("pept.pdb", 1.4, 3, 2); }
 
-TEST(RubBlocks, LysozymeAtTheNarrowestSlabs) { check_blocked_against_serial("2lzt.pqr", 1.4, 3); }
+TEST(RubBlocks, LysozymeAtTheNarrowestSlabs) { check_blocked_against_serial("2lzt.pqr", 1.4, 1, 3); }
 
-// 64 shells, 63 of them voids; the narrow slabs cut many voids in two.
-TEST(RubBlocks, LysozymeProbe0EveryVoidAcrossTheSeams) { check_blocked_against_serial("2lzt.pqr", 0.0, 4); }
+// Cut along x, y and z: seams meet at edges and corners shared by four and eight blocks.
+TEST(RubBlocks, LysozymeAtTheNarrowestCubes) { check_blocked_against_serial("2lzt.pqr", 1.4, 3, 8); }
 
-// Skin a slab's first phase left unsampled is found by its neighbour's second phase, beyond its
-// reach, and sampled by running that slab again from the front the neighbour leaves: the mesh
-// is then as complete as without the cut, with no fallback to one triangulation.
-TEST(RubBlocks, SkinASlabLeftUnsampledIsRepaired) {
+// 64 shells, 63 of them voids; the narrow blocks cut many voids apart.
+TEST(RubBlocks, LysozymeProbe0EveryVoidAcrossTheSeams) { check_blocked_against_serial("2lzt.pqr", 0.0, 3, 27); }
+
+// Skin the first layer of blocks left unsampled is found by its neighbours, beyond their reach,
+// and sampled by running those blocks again from the front the neighbours leave: the mesh is
+// then as complete as without the cut, with no fallback to one triangulation.
+TEST(RubBlocks, SkinABlockLeftUnsampledIsRepaired) {
   RubStats stats;
-  check_blocked_against_serial("2lzt.pqr", 1.4, 3, 12.0, &stats);
+  check_blocked_against_serial("2lzt.pqr", 1.4, 3, 8, 12.0, &stats);
   EXPECT_GE(stats.repaired_blocks, 1u);
   EXPECT_GE(stats.wide_blocks, 1u);
 }
@@ -134,7 +143,7 @@ TEST(RubBlocks, FailedBlocksAboveTheFallbackBoundAreAnError) {
   }
 }
 
-// The blocks' result depends on the slabs alone: one thread and two give the same bits.
+// The blocks' result depends on the grid alone: one thread and two give the same bits.
 TEST(RubBlocks, SameMeshForOneAndTwoThreads) {
   const Atoms atoms = load_molecule("2lzt.pqr");
   const SkinModel skin(atoms.centers, atoms.radii, default_skin());
@@ -172,7 +181,7 @@ TEST(RubBlocks, ShellPointsLieOnTheirShells) {
   const Atoms atoms = load_molecule("2lzt.pqr");
   const SkinModel skin(atoms.centers, atoms.radii, SkinParameters{0.0, kShrink});
   const SkinTopology topo = compute_topology(skin);
-  const auto points = shell_points(skin, topo, 0, -HUGE_VAL, HUGE_VAL);
+  const auto points = shell_points(skin, topo, Vec3::Constant(-HUGE_VAL), Vec3::Constant(HUGE_VAL));
   ASSERT_FALSE(points.empty());
   std::set<int> shells;
   for (const auto& sp : points) {

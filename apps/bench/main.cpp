@@ -97,6 +97,9 @@ void add_bench_options(CLI::App& app, BenchOptions& options) {
   app.add_option("--block-width", options.rub.block_width,
                  "--scaling: skinmesh surface's --block-width (0 = chosen from the molecule, < 0 = one block)")
       ->capture_default_str();
+  app.add_option("--block-axes", options.rub.block_axes, "--scaling: skinmesh surface's --block-axes")
+      ->check(CLI::Range(1, 3))
+      ->capture_default_str();
   skinmesh::apps::add_mesher_options(app, options.rub);  // --mesh, --volume, --scaling
   app.add_option("--mesh-timeout", options.mesh_timeout,
                  "--mesh: stop our mesher after this many seconds (0 = no limit)")

@@ -54,7 +54,8 @@ ScalingRun run_surface(const fs::path& molecule, int threads, const BenchOptions
                                    "--report", report.string(), "--quiet", "--threads", std::to_string(threads),
                                    "--epsilon", std::to_string(options.rub.epsilon), "--gamma",
                                    std::to_string(options.rub.gamma), "--probe", std::to_string(options.probe), "--shrink", std::to_string(options.shrink),
-                                   "--block-width", std::to_string(options.rub.block_width)};
+                                   "--block-width", std::to_string(options.rub.block_width), "--block-axes",
+                                   std::to_string(options.rub.block_axes)};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

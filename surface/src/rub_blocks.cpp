@@ -1,22 +1,26 @@
-// Meshing in blocks: the skin is cut into slabs along its longest axis and each slab is sampled
-// in its own Delaunay triangulation, so that the slabs can be meshed concurrently and only the
-// triangulations of the slabs being meshed are held at a time.
+// Meshing in blocks: the skin is cut by a grid (along its one to three longest axes) and each
+// block is sampled in its own Delaunay triangulation, so that blocks can be meshed concurrently
+// and only the triangulations of the blocks being meshed are held at a time.
 //
-// Phase 1, the even slabs: each seeds the shells where its probes meet the skin (shell_points)
-// and advances the front inside the slab only; an odd slab lies between any two of them, so
-// none sees another's samples. Phase 2, the odd slabs: each first inserts its neighbours'
-// samples within `halo` of it (recomputing their candidate triangles, whose front edges are
-// where the neighbours stopped), then advances that front and its own seeds, placing samples up
-// to `reach` beyond its slab: that closes the seams and whatever the neighbours left near their
-// edges (narrow reach first, the wide one when a placement falls beyond it). Phase 3, every
-// slab: the restricted Delaunay triangles of the final samples, each triangle computed by the
-// one slab that holds its lowest-numbered vertex, in a triangulation of the samples within
-// `triangle_halo` of the slab.
+// Sampling, colour by colour (the parity of a block's grid coordinates: two blocks of one colour
+// are never neighbours, so those of a colour run concurrently). A block of colour 0 seeds the
+// shells where its probes meet the skin (shell_points) and advances the front inside its box
+// only. A block of a later colour first inserts the samples of its finished neighbours within
+// `halo` of it (recomputing their candidate triangles, whose front edges are where those
+// stopped), then advances that front and its own seeds, placing samples up to `reach` beyond
+// its box: that closes the seams and whatever the neighbours left near their edges (narrow reach
+// first, the wide one when a placement falls beyond it in a finished block); what it leaves at
+// the faces of unfinished neighbours is theirs to close. With one axis cut these are the two
+// phases of slabs, even then odd. Last, every block: the restricted Delaunay triangles of the
+// final samples, each triangle computed by the one block that holds its lowest-numbered
+// vertex, in a triangulation of the samples within `triangle_halo` of the block.
 //
 // Every decision about a place depends only on the samples within 0.57 rho of it (the radius
 // bound of rub_scaffold.cpp; the gamma-ball test reaches less far), and halo - reach exceeds
-// the largest rho: each block decides as one triangulation of all samples would. Each block's
-// result is a function of the slabs alone, so the mesh is the same for any thread count.
+// the largest rho: each block decides as one triangulation of all samples would. A block is at
+// least min_width = 2 wide reach + rho wide, so samples of blocks that are not neighbours are
+// more than reach + rho apart and never meet in a decision. Each block's result is a function
+// of the grid alone, so the mesh is the same for any thread count.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -40,10 +44,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Slabs of about this many samples (estimate_samples) each, where the skin is wide enough.
+// Blocks of about this many samples (estimate_samples) each, where the skin is wide enough.
 constexpr double kBlockSamples = 200000;
 
-// What one slab's sampling produced: its own samples (not the neighbours' it inserted).
+// What one block's sampling produced: its own samples (not the neighbours' it inserted).
 struct BlockSamples {
   std::vector<Vec3> pos, normal;
   std::vector<double> rho;
@@ -51,7 +55,7 @@ struct BlockSamples {
   std::vector<int> shell;
   RubStats stats;
   std::size_t cells = 0;  // of its triangulation at the end
-  int overflow_sides = 0;  // skin left unsampled beyond the wide reach: 1 below the slab, 2 above
+  std::vector<Vec3> overflow_points;  // placements in finished blocks beyond the wide reach
 };
 
 // Neighbour samples in spatial order, with where they came from.
@@ -89,7 +93,7 @@ class BlockProgress {
   std::mutex mutex_;
 };
 
-// How a block run treats its slab: the first sampling (seeded, overflow raises BlockOverflow),
+// How a block run treats its block: the first sampling (seeded, overflow raises BlockOverflow),
 // the same with the wide reach (overflow recorded), or a repair (no seeds, overflow recorded).
 struct BlockRun {
   const BlockLayout::Reach* far;
@@ -97,22 +101,26 @@ struct BlockRun {
   bool record_overflow = false;
 };
 
-// Samples one slab: the neighbours' samples first (phase 2 and repairs, where the slab's own are
-// among them), then the front they leave, then the slab's own seeds. Returns the new samples
-// only. Throws ScaffoldConflict as the serial mesher does.
+// Samples one block: its finished neighbours' samples first (and in a repair its own, which
+// are among them), then the front they leave, then the block's own seeds. done[k]: block k is
+// finished (skin beyond reach there is an alarm). Returns the new samples only. Throws
+// ScaffoldConflict as the serial mesher does.
 BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
                           const BlockLayout& layout, std::size_t b, const BlockRun& run,
                           const ScaffoldPoints* scaffold, const std::vector<const BlockSamples*>& neighbours,
-                          BlockProgress& progress) {
+                          const std::vector<char>& done, BlockProgress& progress) {
   const BlockLayout::Reach& far = *run.far;
-  const Slab& slab = layout.slabs[b];
-  const bool second_phase = !neighbours.empty();
-  const double reach = second_phase ? far.reach : 0.0;
+  const Box own = layout.box(b);
+  const bool extends = !neighbours.empty();
+  Window window;
+  window.box = own.grown(extends ? far.reach : 0.0);
   // Beyond reach and short of the halo's last stretch (where its cut leaves front edges of its
-  // own), a placement means a neighbour left skin unsampled deeper than reach.
-  const double alarm = second_phase ? far.alarm : 0.0;
-  const Window window{layout.axis, slab.lo - reach, slab.hi + reach, slab.lo - alarm, slab.hi + alarm};
-  const Window seen{layout.axis, slab.lo - far.halo, slab.hi + far.halo};
+  // own), a placement in a finished block means it left skin unsampled deeper than reach.
+  if (extends) {
+    window.alarm = own.grown(far.alarm);
+    window.sampled = [&](const Vec3& x) { return done[layout.block_of(x)] != 0; };
+  }
+  const Box seen = own.grown(far.halo);
   State st(skin, params);
   st.record_overflow = run.record_overflow;
   start_triangulation(st, scaffold, [&](const Vec3& p) { return seen.contains(p); });
@@ -147,8 +155,9 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
     if (shell.seed_cell >= 0 && window.contains(shell.seed))
       seeds.push_back({shell.seed, skin.locate(shell.seed, shell.seed_cell), static_cast<int>(i)});
   }
+  const Box probed = window.box.grown(far.halo);  // probes whose crossing may lie in the window
   if (run.seeds)
-    for (const ShellPoint& sp : shell_points(skin, topology, layout.axis, window.lo - far.halo, window.hi + far.halo))
+    for (const ShellPoint& sp : shell_points(skin, topology, probed.lo, probed.hi))
       if (window.contains(sp.point)) seeds.push_back(sp);
   for (const ShellPoint& sp : seeds) {
     st.current_shell = sp.shell;
@@ -166,7 +175,7 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
   st.stats.scaffold_points = st.scaffold.pos.size();
   out.stats = st.stats;
   out.cells = st.dt.number_of_cells();
-  out.overflow_sides = st.overflow_sides;
+  out.overflow_points = std::move(st.overflow_points);
   return out;
 }
 
@@ -175,13 +184,13 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
 // one when the narrow one overflows; a repair (repair = true) takes the wide one at once.
 BlockSamples sample_block_safely(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
                                  const BlockLayout& layout, std::size_t b, const ScaffoldPoints* scaffold,
-                                 const std::vector<const BlockSamples*>& neighbours, BlockProgress& progress,
-                                 bool repair = false) {
+                                 const std::vector<const BlockSamples*>& neighbours, const std::vector<char>& done,
+                                 BlockProgress& progress, bool repair = false) {
   const auto sample = [&](const BlockRun& run) {
     try {
-      return sample_block(skin, topology, params, layout, b, run, scaffold, neighbours, progress);
+      return sample_block(skin, topology, params, layout, b, run, scaffold, neighbours, done, progress);
     } catch (const ScaffoldConflict&) {
-      BlockSamples out = sample_block(skin, topology, params, layout, b, run, nullptr, neighbours, progress);
+      BlockSamples out = sample_block(skin, topology, params, layout, b, run, nullptr, neighbours, done, progress);
       out.stats.scaffold_dropped = true;
       return out;
     }
@@ -200,32 +209,39 @@ BlockSamples sample_block_safely(const SkinModel& skin, const SkinTopology& topo
   }
 }
 
-// (sorted key, flipped) of the triangle a b c oriented as given.
-std::pair<TriKey, bool> oriented_key(int a, int b, int c) {
-  while (a > b || a > c) {  // rotate the smallest first: the same orientation
+// The triangle a b c rotated to put its smallest vertex first: the same orientation.
+std::array<int, 3> smallest_first(int a, int b, int c) {
+  while (a > b || a > c) {
     const int t = a;
     a = b;
     b = c;
     c = t;
   }
-  return b < c ? std::make_pair(TriKey{a, b, c}, false) : std::make_pair(TriKey{a, c, b}, true);
+  return {a, b, c};
 }
 
-// Phase 3 for one slab: the restricted Delaunay triangles whose lowest-numbered vertex lies in
-// it, in global sample numbers (first[k] is block k's first sample).
-std::vector<std::pair<TriKey, bool>> block_triangles(const SkinModel& skin, const RubParameters& params,
+// The block and its neighbours, ascending: every block whose samples may lie near it.
+std::vector<std::size_t> block_and_neighbours(const BlockLayout& layout, std::size_t b) {
+  std::vector<std::size_t> ids = layout.neighbours(b);
+  ids.insert(std::upper_bound(ids.begin(), ids.end(), b), b);
+  return ids;
+}
+
+// The last step for one block: the restricted Delaunay triangles whose lowest-numbered vertex
+// lies in it, in global sample numbers (first[k] is block k's first sample). Samples lie within
+// the wide reach of their block, and blocks that are not neighbours are min_width apart, more
+// than the wide reach and triangle_halo together: the neighbours hold every sample it needs.
+std::vector<std::array<int, 3>> block_triangles(const SkinModel& skin, const RubParameters& params,
                                                      const BlockLayout& layout, std::size_t b,
                                                      const std::vector<BlockSamples>& blocks,
                                                      const std::vector<std::size_t>& first, std::size_t& cells) {
-  const Slab& slab = layout.slabs[b];
-  const Window own{layout.axis, slab.lo, slab.hi};
-  const Window seen{layout.axis, slab.lo - layout.triangle_halo, slab.hi + layout.triangle_halo};
+  const Box own = layout.box(b);
+  const Box seen = own.grown(layout.triangle_halo);
   State st(skin, params);
   start_triangulation(st, nullptr);
   std::vector<int> global;  // local sample id -> global
   std::vector<std::pair<Point, int>> points;
-  const std::size_t k0 = b >= 2 ? b - 2 : 0, k1 = std::min(blocks.size(), b + 3);
-  for (std::size_t k = k0; k < k1; ++k) {
+  for (const std::size_t k : block_and_neighbours(layout, b)) {
     const BlockSamples& bl = blocks[k];
     for (std::size_t i = 0; i < bl.pos.size(); ++i) {
       if (!seen.contains(bl.pos[i])) continue;
@@ -243,8 +259,8 @@ std::vector<std::pair<TriKey, bool>> block_triangles(const SkinModel& skin, cons
   st.dt.insert(points.begin(), points.end());  // spatially sorted by CGAL; info = local id
   points = {};
   cells = st.dt.number_of_cells();
-  std::vector<std::pair<TriKey, bool>> out;
-  // Owner of a triangle: the slab of its lowest-numbered vertex (all slabs see the same positions).
+  std::vector<std::array<int, 3>> out;
+  // Owner of a triangle: the block of its lowest-numbered vertex (all blocks see the same positions).
   const auto owned = [&](int a, int bb, int c) {
     const int low = std::min({global[a], global[bb], global[c]});
     const int local = low == global[a] ? a : low == global[bb] ? bb : c;
@@ -252,7 +268,7 @@ std::vector<std::pair<TriKey, bool>> block_triangles(const SkinModel& skin, cons
   };
   for (const auto& [key, flipped] : restricted_delaunay_triangles(st, nullptr, owned)) {
     const int a = global[key[0]], bb = global[key[1]], c = global[key[2]];
-    out.push_back(flipped ? oriented_key(a, c, bb) : oriented_key(a, bb, c));
+    out.push_back(flipped ? smallest_first(a, c, bb) : smallest_first(a, bb, c));
   }
   return out;
 }
@@ -281,13 +297,12 @@ void add_stats(RubStats& total, const RubStats& s) {
   total.repaired_blocks += s.repaired_blocks;
 }
 
-// Skin that a block found left unsampled beyond its wide reach lies in a neighbouring slab whose
-// own seeds never reached it (a piece of skin cut off by the slab's edges). That slab is run
+// Skin that a block found left unsampled beyond its wide reach lies in a finished block whose
+// own seeds never reached it (a piece of skin cut off by the block's faces). That block is run
 // again with its own and its neighbours' samples, which give the open front there, and no
-// seeds; its new samples are appended to its own. The slabs run again in one pass share a
-// parity (every one flagged by a block of the other), so none is next to another; a repair that
-// overflows in turn flags its own neighbours for the next pass. Still open after kRepairPasses:
-// BlockOverflow.
+// seeds; its new samples are appended to its own. A pass runs the blocks to repair colour by
+// colour, so that none runs beside a neighbour; a repair that finds skin unsampled in turn
+// flags those blocks for the next pass. Still open after kRepairPasses: BlockOverflow.
 constexpr int kRepairPasses = 8;
 
 template <class Arena>
@@ -295,39 +310,42 @@ void repair_blocks(const SkinModel& skin, const SkinTopology& topology, const Ru
                    const BlockLayout& layout, const ScaffoldPoints* scaffold, Arena& arena,
                    std::vector<BlockSamples>& blocks, BlockProgress& progress) {
   const std::size_t n = blocks.size();
-  std::vector<int> sides(n);
-  for (std::size_t b = 0; b < n; ++b) sides[b] = blocks[b].overflow_sides;
+  const std::vector<char> done(n, 1);
+  std::vector<Vec3> pending;
+  for (BlockSamples& bl : blocks) {
+    pending.insert(pending.end(), bl.overflow_points.begin(), bl.overflow_points.end());
+    bl.overflow_points = {};
+  }
   for (int pass = 0;; ++pass) {
     std::vector<std::size_t> targets;
-    for (std::size_t b = 0; b < n; ++b) {
-      if ((sides[b] & 1) && b > 0) targets.push_back(b - 1);
-      if ((sides[b] & 2) && b + 1 < n) targets.push_back(b + 1);
-    }
+    for (const Vec3& p : pending) targets.push_back(layout.block_of(p));
     std::sort(targets.begin(), targets.end());
     targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
     if (targets.empty()) return;
     if (pass == kRepairPasses) throw BlockOverflow{};
-    std::fill(sides.begin(), sides.end(), 0);
-    std::vector<BlockSamples> added(targets.size());
-    for_each_block(arena, targets.size(), [&](std::size_t i) {
-      const std::size_t b = targets[i];
-      std::vector<const BlockSamples*> seen;
-      if (b > 0) seen.push_back(&blocks[b - 1]);
-      seen.push_back(&blocks[b]);
-      if (b + 1 < n) seen.push_back(&blocks[b + 1]);
-      added[i] = sample_block_safely(skin, topology, params, layout, b, scaffold, seen, progress, true);
-    });
-    for (std::size_t i = 0; i < targets.size(); ++i) {
-      BlockSamples& bl = blocks[targets[i]];
-      const BlockSamples& a = added[i];
-      bl.pos.insert(bl.pos.end(), a.pos.begin(), a.pos.end());
-      bl.normal.insert(bl.normal.end(), a.normal.begin(), a.normal.end());
-      bl.rho.insert(bl.rho.end(), a.rho.begin(), a.rho.end());
-      bl.cell.insert(bl.cell.end(), a.cell.begin(), a.cell.end());
-      bl.shell.insert(bl.shell.end(), a.shell.begin(), a.shell.end());
-      add_stats(bl.stats, a.stats);
-      bl.cells = std::max(bl.cells, a.cells);
-      sides[targets[i]] = a.overflow_sides;
+    pending.clear();
+    for (int color = 0; color < 8; ++color) {
+      std::vector<std::size_t> ids;
+      for (std::size_t b : targets)
+        if (layout.color(b) == color) ids.push_back(b);
+      std::vector<BlockSamples> added(ids.size());
+      for_each_block(arena, ids.size(), [&](std::size_t i) {
+        std::vector<const BlockSamples*> seen;
+        for (std::size_t k : block_and_neighbours(layout, ids[i])) seen.push_back(&blocks[k]);
+        added[i] = sample_block_safely(skin, topology, params, layout, ids[i], scaffold, seen, done, progress, true);
+      });
+      for (std::size_t i = 0; i < ids.size(); ++i) {
+        BlockSamples& bl = blocks[ids[i]];
+        const BlockSamples& a = added[i];
+        bl.pos.insert(bl.pos.end(), a.pos.begin(), a.pos.end());
+        bl.normal.insert(bl.normal.end(), a.normal.begin(), a.normal.end());
+        bl.rho.insert(bl.rho.end(), a.rho.begin(), a.rho.end());
+        bl.cell.insert(bl.cell.end(), a.cell.begin(), a.cell.end());
+        bl.shell.insert(bl.shell.end(), a.shell.begin(), a.shell.end());
+        add_stats(bl.stats, a.stats);
+        bl.cells = std::max(bl.cells, a.cells);
+        pending.insert(pending.end(), a.overflow_points.begin(), a.overflow_points.end());
+      }
     }
   }
 }
@@ -338,77 +356,138 @@ namespace {
 
 BlockLayout empty_layout(const SkinModel& skin) {
   BlockLayout layout;
-  const auto box = skin.bounding_box();
-  const Vec3 extent = box[1] - box[0];
-  extent.maxCoeff(&layout.axis);
   double rho_max = 0, ball_max = 0;
   for (std::size_t i = 0; i < skin.num_balls(); ++i) {
     rho_max = std::max(rho_max, patch_radius(skin, i));
     ball_max = std::max(ball_max, skin.ball_radius(i));
   }
-  // A slab's front stops within a sample spacing of its edge, but a piece of skin with no probe
-  // crossing of its own (a small cavity cut by the slab's edge) is left to the neighbours whole:
-  // on achbp at probe 0 one reached 1.7 ball radii into its slab. A placement beyond reach, short
-  // of where the halo's cut makes front edges of its own, raises BlockOverflow. Decisions see
-  // 0.57 rho: triangle_halo covers them.
+  // A block's front stops within a sample spacing of its faces, but a piece of skin with no
+  // probe crossing of its own (a small cavity cut by a face) is left to the neighbours whole:
+  // on achbp at probe 0 one reached 1.7 ball radii into its slab. A placement beyond reach in a
+  // finished block, short of where the halo's cut makes front edges of its own, raises
+  // BlockOverflow. Decisions see 0.57 rho: triangle_halo covers them.
   // Narrow first (on the shared molecules at probe 1.4 no sample went 0.2 A past its slab).
   const auto reach = [rho_max](double r) { return BlockLayout::Reach{r, r + 0.5 * rho_max, r + 2.5 * rho_max}; };
   layout.narrow = reach(rho_max);
   layout.wide = reach(2.0 * ball_max);
   layout.triangle_halo = 1.5 * rho_max;
-  // Concurrent second-phase blocks b and b + 2 place samples within reach of their slabs and
-  // decide within 0.57 rho of them: the slab between keeps them apart.
+  // Concurrent blocks of one colour place samples within reach of their boxes and decide within
+  // 0.57 rho of them: the block between keeps them apart.
   layout.min_width = 2.0 * layout.wide.reach + rho_max;
   return layout;
 }
 
+// The axes to cut, longest extent first (ties by axis).
+std::vector<int> cut_axes(const Vec3& extent, int count) {
+  std::vector<int> axes{0, 1, 2};
+  std::stable_sort(axes.begin(), axes.end(), [&](int a, int b) { return extent[a] > extent[b]; });
+  axes.resize(static_cast<std::size_t>(std::clamp(count, 1, 3)));
+  return axes;
+}
+
 }  // namespace
+
+std::array<int, 3> BlockLayout::dims() const {
+  return {static_cast<int>(cuts[0].size()) + 1, static_cast<int>(cuts[1].size()) + 1, static_cast<int>(cuts[2].size()) + 1};
+}
+
+std::size_t BlockLayout::size() const {
+  const auto d = dims();
+  return static_cast<std::size_t>(d[0]) * static_cast<std::size_t>(d[1]) * static_cast<std::size_t>(d[2]);
+}
+
+std::array<int, 3> BlockLayout::coords(std::size_t b) const {
+  const auto d = dims();
+  const int i = static_cast<int>(b % static_cast<std::size_t>(d[0]));
+  const std::size_t rest = b / static_cast<std::size_t>(d[0]);
+  return {i, static_cast<int>(rest % static_cast<std::size_t>(d[1])), static_cast<int>(rest / static_cast<std::size_t>(d[1]))};
+}
+
+Box BlockLayout::box(std::size_t b) const {
+  const auto c = coords(b);
+  Box out;
+  for (int a = 0; a < 3; ++a) {
+    const std::size_t i = static_cast<std::size_t>(c[a]);
+    if (i > 0) out.lo[a] = cuts[a][i - 1];
+    if (i < cuts[a].size()) out.hi[a] = cuts[a][i];
+  }
+  return out;
+}
+
+std::size_t BlockLayout::block_of(const Vec3& x) const {
+  const auto d = dims();
+  std::array<std::size_t, 3> c{};
+  for (int a = 0; a < 3; ++a)
+    c[a] = static_cast<std::size_t>(std::upper_bound(cuts[a].begin(), cuts[a].end(), x[a]) - cuts[a].begin());
+  return c[0] + static_cast<std::size_t>(d[0]) * (c[1] + static_cast<std::size_t>(d[1]) * c[2]);
+}
+
+int BlockLayout::color(std::size_t b) const {
+  const auto c = coords(b);
+  return (c[0] & 1) | ((c[1] & 1) << 1) | ((c[2] & 1) << 2);
+}
+
+std::vector<std::size_t> BlockLayout::neighbours(std::size_t b) const {
+  const auto d = dims();
+  const auto c = coords(b);
+  std::vector<std::size_t> out;
+  for (int k = std::max(0, c[2] - 1); k <= std::min(d[2] - 1, c[2] + 1); ++k)
+    for (int j = std::max(0, c[1] - 1); j <= std::min(d[1] - 1, c[1] + 1); ++j)
+      for (int i = std::max(0, c[0] - 1); i <= std::min(d[0] - 1, c[0] + 1); ++i) {
+        const std::size_t id = static_cast<std::size_t>(i) +
+                               static_cast<std::size_t>(d[0]) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(d[1]) * static_cast<std::size_t>(k));
+        if (id != b) out.push_back(id);
+      }
+  return out;
+}
 
 BlockLayout choose_blocks(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params) {
   if (params.block_width < 0 || params.retain_triangulation) return {};  // a volume needs one triangulation
   BlockLayout layout = empty_layout(skin);
   const double min_width = layout.min_width;
   const auto box = skin.bounding_box();
-  std::vector<double> cuts;  // interior slab boundaries, ascending
+  const Vec3 extent = box[1] - box[0];
+  const std::vector<int> axes = cut_axes(extent, params.block_axes);
   if (params.block_width > 0) {
     if (params.block_width < min_width)
       throw std::invalid_argument("block width " + std::to_string(params.block_width) + " A is below the " +
                                   std::to_string(min_width) +
-                                  " A this skin needs (twice how far a slab's second-phase block may place samples past it, "
+                                  " A this skin needs (twice how far a block may place samples past its box, "
                                   "plus the skin's largest local length scale)");
-    for (double x = box[0][layout.axis] + params.block_width; x < box[1][layout.axis]; x += params.block_width)
-      cuts.push_back(x);
-  } else {
-    const double estimate = estimate_samples(skin, params.gamma);
-    if (!meshes_in_blocks(skin, params, estimate)) return {};
-    // Cuts at quantiles of the probes (which follow the skin's area), none closer than min_width.
+    for (int a : axes)
+      for (double x = box[0][a] + params.block_width; x < box[1][a]; x += params.block_width) layout.cuts[a].push_back(x);
+    return layout;
+  }
+  const double estimate = estimate_samples(skin, params.gamma);
+  if (!meshes_in_blocks(skin, params, estimate)) return layout;
+  // Blocks of about kBlockSamples estimated samples: as many along each axis cut as its share
+  // of the extent gives, cut at quantiles of the probes (which follow the skin's area) along it,
+  // no two cuts closer than min_width.
+  const double n_blocks = std::ceil(estimate / kBlockSamples);
+  double volume = 1;
+  for (int a : axes) volume *= extent[a];
+  const double per_length = std::pow(n_blocks / volume, 1.0 / static_cast<double>(axes.size()));
+  for (int a : axes) {
+    const std::size_t n = static_cast<std::size_t>(std::max(1.0, std::round(extent[a] * per_length)));
     std::vector<double> t;
     t.reserve(topology.probes.size());
-    for (const SurfaceProbe& p : topology.probes) t.push_back(skin.ball_center(static_cast<std::size_t>(p.ball))[layout.axis]);
+    for (const SurfaceProbe& p : topology.probes) t.push_back(skin.ball_center(static_cast<std::size_t>(p.ball))[a]);
     std::sort(t.begin(), t.end());
-    const std::size_t n_blocks = static_cast<std::size_t>(std::ceil(estimate / kBlockSamples));
-    double last = box[0][layout.axis];
-    for (std::size_t k = 1; k < n_blocks; ++k) {
-      const double x = t[k * t.size() / n_blocks];
-      if (x - last >= min_width && box[1][layout.axis] - x >= min_width) {
-        cuts.push_back(x);
+    double last = box[0][a];
+    for (std::size_t k = 1; k < n && !t.empty(); ++k) {
+      const double x = t[k * t.size() / n];
+      if (x - last >= min_width && box[1][a] - x >= min_width) {
+        layout.cuts[a].push_back(x);
         last = x;
       }
     }
   }
-  if (cuts.empty()) return layout;
-  double lo = -HUGE_VAL;
-  for (double x : cuts) {
-    layout.slabs.push_back({lo, x});
-    lo = x;
-  }
-  layout.slabs.push_back({lo, HUGE_VAL});
   return layout;
 }
 
 MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
                              const BlockLayout& layout, RubStats& stats) {
-  const std::size_t n = layout.slabs.size();
+  const std::size_t n = layout.size();
   tbb::task_arena arena(params.threads > 0 ? params.threads : tbb::task_arena::automatic);
   const auto t0 = Clock::now();
   std::optional<ScaffoldPoints> scaffold;
@@ -416,18 +495,20 @@ MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology
   const ScaffoldPoints* sc = scaffold ? &*scaffold : nullptr;
   std::vector<BlockSamples> blocks(n);
   BlockProgress progress(params, n);
-  for (std::size_t phase = 0; phase < 2; ++phase) {
-    const std::size_t count = (n - phase + 1) / 2;  // slabs phase, phase + 2, ...
-    for_each_block(arena, count, [&](std::size_t i) {
-      const std::size_t b = phase + 2 * i;
+  std::vector<char> done(n, 0);
+  for (int color = 0; color < 8; ++color) {
+    std::vector<std::size_t> ids;
+    for (std::size_t b = 0; b < n; ++b)
+      if (layout.color(b) == color) ids.push_back(b);
+    for_each_block(arena, ids.size(), [&](std::size_t i) {
+      const std::size_t b = ids[i];
       std::vector<const BlockSamples*> neighbours;
-      if (phase == 1) {
-        neighbours.push_back(&blocks[b - 1]);
-        if (b + 1 < n) neighbours.push_back(&blocks[b + 1]);
-      }
-      blocks[b] = sample_block_safely(skin, topology, params, layout, b, sc, neighbours, progress);
+      for (std::size_t k : layout.neighbours(b))
+        if (done[k]) neighbours.push_back(&blocks[k]);
+      blocks[b] = sample_block_safely(skin, topology, params, layout, b, sc, neighbours, done, progress);
       progress.block_done();
     });
+    for (std::size_t b : ids) done[b] = 1;
   }
   repair_blocks(skin, topology, params, layout, sc, arena, blocks, progress);
   stats.scaffold_points = sc ? sc->points.size() : 0;
@@ -437,7 +518,7 @@ MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology
   const auto t1 = Clock::now();
   std::vector<std::size_t> first(n + 1, 0);
   for (std::size_t b = 0; b < n; ++b) first[b + 1] = first[b] + blocks[b].pos.size();
-  std::vector<std::vector<std::pair<TriKey, bool>>> triangles(n);
+  std::vector<std::vector<std::array<int, 3>>> triangles(n);
   std::vector<std::size_t> cells(n, 0);
   for_each_block(arena, n, [&](std::size_t b) { triangles[b] = block_triangles(skin, params, layout, b, blocks, first, cells[b]); });
 
@@ -460,16 +541,14 @@ MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology
   }
   std::size_t total = 0;
   for (const auto& t : triangles) total += t.size();
-  out.restricted.reserve(total);
+  // In block order, each block's freed as it is copied: one copy of the triangles at a time.
+  // Each triangle has one owner; a seam computed twice would fail the mesh checks (an edge of
+  // four triangles).
+  out.triangles.reserve(total);
   for (auto& t : triangles) {
-    out.restricted.insert(out.restricted.end(), t.begin(), t.end());
+    out.triangles.insert(out.triangles.end(), t.begin(), t.end());
     t = {};
   }
-  std::sort(out.restricted.begin(), out.restricted.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-  // Each triangle has one owner, so a repeat would be a seam computed twice: say so.
-  const auto dup = std::adjacent_find(out.restricted.begin(), out.restricted.end(),
-                                      [](const auto& x, const auto& y) { return x.first == y.first; });
-  if (dup != out.restricted.end()) throw std::logic_error("RUB mesher: a triangle computed by two blocks");
   stats.seconds_cleanup = seconds_since(t1);
   return out;
 }

@@ -38,6 +38,8 @@ void validate(const RubParameters& p) {
   if (!(p.placement_factor > kMinPlacementFactor && p.placement_factor <= kMaxPlacementFactor))
     throw std::invalid_argument("placement factor must satisfy " + bound_text(kMinPlacementFactor) + " < factor <= " +
                                 bound_text(kMaxPlacementFactor) + ", got " + std::to_string(p.placement_factor));
+  if (p.block_axes < 1 || p.block_axes > 3)
+    throw std::invalid_argument("block axes must be 1, 2 or 3, got " + std::to_string(p.block_axes));
 }
 
 namespace rub {
@@ -181,7 +183,7 @@ void advance_front(State& st, std::size_t bound, const Window& window, const std
       const bool own_edge = window.contains(st.samples.pos[edge_a(e)]) || window.contains(st.samples.pos[edge_b(e)]);
       if (own_edge && window.alarms(v)) {
         if (!st.record_overflow) throw BlockOverflow{};
-        st.overflow_sides |= v[window.axis] < window.lo ? 1 : 2;
+        st.overflow_points.push_back(v);
       }
       continue;  // another block's to place
     }
@@ -237,7 +239,13 @@ MeshedSamples mesh_serially(const SkinModel& skin, const SkinTopology& topology,
     res.delaunay.scaffold_points = st.scaffold.pos;
     for (const auto& v : st.far_vertices) res.delaunay.far_points.push_back(vec(v->point()));
   }
-  out.restricted = restricted_delaunay_triangles(st, params.retain_triangulation ? &res.delaunay.tetrahedra : nullptr);
+  {
+    const auto restricted =
+        restricted_delaunay_triangles(st, params.retain_triangulation ? &res.delaunay.tetrahedra : nullptr);
+    out.triangles.reserve(restricted.size());
+    for (const auto& [key, flipped] : restricted)
+      out.triangles.push_back(flipped ? std::array<int, 3>{key[0], key[2], key[1]} : std::array<int, 3>{key[0], key[1], key[2]});
+  }
   // The samples are not needed after the clean-up: moved, not copied.
   out.pos = std::move(st.samples.pos);
   out.normal = std::move(st.samples.normal);
@@ -281,15 +289,9 @@ void assemble_mesh(MeshedSamples& ms, const SkinTopology& topology, RubResult& r
   m.local_length_scale = std::move(ms.rho);
   m.vertex_shell = std::move(ms.shell);
   m.shells = topology.shells;
-  m.triangles.reserve(ms.restricted.size());
-  m.triangle_shell.reserve(ms.restricted.size());
-  for (const auto& [key, flipped] : ms.restricted) {
-    std::array<int, 3> t{key[0], key[1], key[2]};
-    if (flipped) std::swap(t[1], t[2]);
-    m.triangles.push_back(t);
-    m.triangle_shell.push_back(m.vertex_shell[t[0]]);
-  }
-  ms.restricted = {};
+  m.triangles = std::move(ms.triangles);
+  m.triangle_shell.reserve(m.triangles.size());
+  for (const auto& t : m.triangles) m.triangle_shell.push_back(m.vertex_shell[t[0]]);
   check_shells_closed(m, topology.shells.size(), ms.warnings);
   res.warnings = std::move(ms.warnings);
   res.stats.seconds_cleanup += seconds_since(t0);
@@ -305,7 +307,7 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   check_skin_is_smooth(skin);
   const BlockLayout layout = choose_blocks(skin, topology, params);
   std::string failure;  // why the blocks' mesh was not kept
-  if (layout.slabs.size() > 1) {
+  if (layout.size() > 1) {
     try {
       RubResult res;
       MeshedSamples ms = mesh_in_blocks(skin, topology, params, layout, res.stats);
@@ -313,7 +315,7 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
       if (res.warnings.empty()) return res;
       failure = "left a shell open (" + res.warnings.front() + ")";
     } catch (const BlockOverflow&) {
-      failure = "found skin its first phase left unsampled farther from a slab than the blocks allow";
+      failure = "found skin left unsampled farther from a block than the blocks allow";
     }
   }
   // One triangulation; after blocks whose result would not be the closed mesh the theory
@@ -321,7 +323,7 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   if (!failure.empty() && params.max_fallback_samples > 0) {
     const double samples = estimate_samples(skin, params.gamma);
     if (samples > params.max_fallback_samples)
-      throw std::runtime_error("RUB mesher: meshing in " + std::to_string(layout.slabs.size()) + " blocks " + failure +
+      throw std::runtime_error("RUB mesher: meshing in " + std::to_string(layout.size()) + " blocks " + failure +
                                "; one triangulation of the whole skin (about " + std::to_string(std::lround(samples)) +
                                " samples) would not fit in memory (at most " +
                                std::to_string(std::lround(params.max_fallback_samples)) + ")");
@@ -330,7 +332,7 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
   MeshedSamples ms = mesh_serially(skin, topology, params, res);
   assemble_mesh(ms, topology, res);
   if (!failure.empty())
-    res.warnings.insert(res.warnings.begin(), "meshing in " + std::to_string(layout.slabs.size()) + " blocks " +
+    res.warnings.insert(res.warnings.begin(), "meshing in " + std::to_string(layout.size()) + " blocks " +
                                                   failure + "; meshed again in one triangulation");
   return res;
 }

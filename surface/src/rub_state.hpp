@@ -258,9 +258,9 @@ struct State {
   int current_shell = -1;
   unsigned int star_visit = 0;
   // Meshing in blocks: when set, a placement in the window's alarm zone is recorded in
-  // overflow_sides (1 below the slab, 2 above) instead of throwing BlockOverflow.
+  // overflow_points (the blocks to repair hold them) instead of throwing BlockOverflow.
   bool record_overflow = false;
-  int overflow_sides = 0;
+  std::vector<Vec3> overflow_points;
   // Scratch buffers reused by every insertion (allocation was a tenth of the run time).
   std::vector<DT::Facet> scratch_boundary, scratch_internal;
   std::vector<DT::Cell_handle> scratch_cells, scratch_star, scratch_stack;
@@ -331,15 +331,23 @@ void start_triangulation(State& st, const ScaffoldPoints* scaffold,
                          const std::function<bool(const Vec3&)>& keep_scaffold = {});
 // Upper bound on insertions from the skin's area and gamma (RubParameters::max_insertions when set).
 std::size_t insertion_bound(const SkinModel& skin, const RubParameters& params);
-// The region in which the front may place samples: lo <= x[axis] < hi (everywhere by default).
-// A sample it would place outside that but inside [alarm_lo, alarm_hi), for a front edge with a
-// sample inside the window, throws BlockOverflow (or is recorded: State::record_overflow).
+// An axis-aligned box lo <= x < hi (each coordinate); everything by default, empty() for none.
+struct Box {
+  Vec3 lo = Vec3::Constant(-HUGE_VAL), hi = Vec3::Constant(HUGE_VAL);
+  static Box empty() { return {Vec3::Constant(HUGE_VAL), Vec3::Constant(-HUGE_VAL)}; }
+  bool contains(const Vec3& x) const { return (x.array() >= lo.array()).all() && (x.array() < hi.array()).all(); }
+  Box grown(double d) const { return {lo - Vec3::Constant(d), hi + Vec3::Constant(d)}; }
+};
+// The region in which the front may place samples (everywhere by default). A sample it would
+// place outside that but inside the alarm box, where `sampled` holds (skin a finished block
+// should have sampled), for a front edge with a sample inside the window, throws BlockOverflow
+// (or is recorded: State::record_overflow).
 struct Window {
-  int axis = 0;
-  double lo = -HUGE_VAL, hi = HUGE_VAL;
-  double alarm_lo = 0, alarm_hi = 0;
-  bool contains(const Vec3& x) const { return x[axis] >= lo && x[axis] < hi; }
-  bool alarms(const Vec3& x) const { return x[axis] >= alarm_lo && x[axis] < alarm_hi; }
+  Box box;
+  Box alarm = Box::empty();
+  std::function<bool(const Vec3&)> sampled;
+  bool contains(const Vec3& x) const { return box.contains(x); }
+  bool alarms(const Vec3& x) const { return alarm.contains(x) && (!sampled || sampled(x)); }
 };
 // A seed triangle at point seed (mixed cell c) of shell st.current_shell; false when its seed
 // lies in the union of gamma-balls already.
@@ -347,33 +355,42 @@ bool seed_triangle(State& st, const Vec3& seed, CellId c);
 // Pops front edges and places a sample for each until the front is empty; a sample that would
 // fall outside the window is not placed. progress, when set, is called every 4096 insertions.
 void advance_front(State& st, std::size_t bound, const Window& window, const std::function<void()>& progress);
-// rub_blocks.cpp: the sampling and the restricted Delaunay triangles computed in slabs along
-// the skin's longest axis, meshed concurrently; used when choose_blocks finds more than one.
-struct Slab {
-  double lo = -HUGE_VAL, hi = HUGE_VAL;  // along the axis; the first and last slab are unbounded
-};
+// rub_blocks.cpp: the sampling and the restricted Delaunay triangles computed in blocks of a
+// grid over the skin (slabs when one axis is cut), meshed concurrently; used when choose_blocks
+// finds more than one.
 struct BlockLayout {
-  int axis = 0;
-  // How far past its slab a second-phase block may place samples, how far a placement it would
-  // make beyond that raises BlockOverflow, and how much of its neighbours it sees beyond its
-  // slab: first narrow, then (after an overflow) wide.
+  // How far past its box a block that has a finished neighbour may place samples, how far a
+  // placement it would make beyond that raises BlockOverflow, and how much of its neighbours it
+  // sees beyond its box: first narrow, then (after an overflow) wide.
   struct Reach {
     double reach = 0, alarm = 0, halo = 0;
   };
   Reach narrow, wide;
-  double triangle_halo = 0;  // the same for the restricted Delaunay triangles of a slab
-  double min_width = 0;      // of a slab
-  std::vector<Slab> slabs;
+  double triangle_halo = 0;  // the same for the restricted Delaunay triangles of a block
+  double min_width = 0;      // of a block, along each axis cut
+  // Interior cuts along x, y and z, ascending; the outer blocks are unbounded. Block (i, j, k)
+  // has number i + n_x (j + n_y k).
+  std::array<std::vector<double>, 3> cuts;
+
+  std::array<int, 3> dims() const;
+  std::size_t size() const;
+  std::array<int, 3> coords(std::size_t b) const;
+  Box box(std::size_t b) const;
+  std::size_t block_of(const Vec3& x) const;  // the block whose box holds x
+  // The parity of the block's coordinates (0..7): blocks of one colour are never neighbours.
+  int color(std::size_t b) const;
+  // The blocks whose coordinates differ from b's by at most 1 each, b excluded, ascending.
+  std::vector<std::size_t> neighbours(std::size_t b) const;
 };
-// A second-phase block found skin left unsampled farther than reach from its slab (thrown
-// unless State::record_overflow).
+// A block found skin left unsampled farther than reach from its box, in a finished block
+// (thrown unless State::record_overflow).
 struct BlockOverflow {};
 BlockLayout choose_blocks(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params);
 struct MeshedSamples {
   std::vector<Vec3> pos, normal;
   std::vector<double> rho;
   std::vector<int> shell;
-  std::vector<std::pair<TriKey, bool>> restricted;  // as restricted_delaunay_triangles gives them
+  std::vector<std::array<int, 3>> triangles;  // restricted Delaunay, oriented out of the body
   std::vector<std::string> warnings;
 };
 MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,

@@ -346,8 +346,8 @@ SkinTopology compute_topology(const SkinModel& skin) {
   return topo;
 }
 
-std::vector<ShellPoint> shell_points(const SkinModel& skin, const SkinTopology& topology, int axis, double lo,
-                                     double hi) {
+std::vector<ShellPoint> shell_points(const SkinModel& skin, const SkinTopology& topology, const Vec3& lo,
+                                     const Vec3& hi) {
   std::map<std::pair<int, int>, int> shell_of;  // (complement, body component) -> shell
   for (std::size_t i = 0; i < topology.shells.size(); ++i)
     shell_of[{topology.shells[i].complement_component, topology.shells[i].body_component}] = static_cast<int>(i);
@@ -357,8 +357,8 @@ std::vector<ShellPoint> shell_points(const SkinModel& skin, const SkinTopology& 
   std::vector<CellId> cells;
   std::vector<ShellPoint> out;
   for (const SurfaceProbe& probe : topology.probes) {
-    const double t = skin.ball_center(static_cast<std::size_t>(probe.ball))[axis];
-    if (!(t >= lo && t < hi)) continue;
+    const Vec3 t = skin.ball_center(static_cast<std::size_t>(probe.ball));
+    if (!((t.array() >= lo.array()).all() && (t.array() < hi.array()).all())) continue;
     // Walked from the ball's centre (its own cell is a hint), not located from the outside point:
     // the first crossing from outside is the last one from the centre.
     const Vec3 centre = skin.ball_center(static_cast<std::size_t>(probe.ball));

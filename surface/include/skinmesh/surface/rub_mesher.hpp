@@ -38,14 +38,17 @@ struct RubParameters {
   // (16 bytes a cell, held beside the triangulation itself during the clean-up); a surface
   // alone does not need it.
   bool retain_triangulation = true;
-  // Meshing in blocks (slabs along the skin's longest axis, meshed concurrently, each in its own
-  // triangulation; rub_blocks.cpp): the width of a slab in Angstrom, at least min_block_width.
-  // 0 picks it from the skin: one block (the whole skin in one triangulation, as the paper has
-  // it) below kBlockedFromSamples estimated samples, else slabs of similar sample counts
-  // (about 200,000 each where the skin is wide enough). < 0 never splits,
-  // and neither does retain_triangulation (the volume stage starts from one triangulation).
-  // The mesh depends on the blocks, never on the thread count.
+  // Meshing in blocks (a grid over the skin, its blocks meshed concurrently, each in its own
+  // triangulation; rub_blocks.cpp): the width of a block along each axis cut, in Angstrom, at
+  // least min_block_width. 0 picks the grid from the skin: one block (the whole skin in one
+  // triangulation, as the paper has it) below kBlockedFromSamples estimated samples, else blocks
+  // of similar sample counts (about 200,000 each where the skin is wide enough). < 0 never
+  // splits, and neither does retain_triangulation (the volume stage starts from one
+  // triangulation). The mesh depends on the blocks, never on the thread count.
   double block_width = 0;
+  // How many axes the grid cuts, longest first: 1 gives slabs (the fewest seams on a small
+  // skin), 3 cubes (the smallest triangulations, and the fewest halo samples, on a large one).
+  int block_axes = 3;
   // Threads for meshing in blocks; 0 uses every core.
   int threads = 0;
   // Blocks whose mesh is not closed (a seam or a slab's repairs failed) make the whole skin be

@@ -46,9 +46,10 @@ struct ShellPoint {
   int shell = -1;
 };
 
-// Points on the skin where the probes whose ball centre has lo <= coordinate `axis` < hi first
-// cross it, each with its shell: seeds for meshing one region of the skin. In probe order.
-std::vector<ShellPoint> shell_points(const SkinModel& skin, const SkinTopology& topology, int axis, double lo,
-                                     double hi);
+// Points on the skin where the probes whose ball centre lies in the box lo <= x < hi (each
+// coordinate) first cross it, each with its shell: seeds for meshing one region of the skin.
+// In probe order.
+std::vector<ShellPoint> shell_points(const SkinModel& skin, const SkinTopology& topology, const Vec3& lo,
+                                     const Vec3& hi);
 
 }  // namespace skinmesh::surface
