@@ -30,6 +30,10 @@
 #include <stdexcept>
 #include <string>
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include <CGAL/spatial_sort.h>
 #include <CGAL/Spatial_sort_traits_adapter_3.h>
 #include <tbb/parallel_for.h>
@@ -47,10 +51,11 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 // Blocks of about this many samples (estimate_samples) each, where the skin is wide enough.
 constexpr double kBlockSamples = 200000;
 
-// What one block's sampling produced: its own samples (not the neighbours' it inserted).
+// What one block's sampling produced: its own samples (not the neighbours' it inserted). A
+// sample's normal and local length scale are functions of its position and mixed cell, computed
+// where they are needed (add_sample computes them the same way): 32 bytes a sample, not 64.
 struct BlockSamples {
-  std::vector<Vec3> pos, normal;
-  std::vector<double> rho;
+  std::vector<Vec3> pos;
   std::vector<CellId> cell;
   std::vector<int> shell;
   RubStats stats;
@@ -168,8 +173,6 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
   BlockSamples out;
   Samples& s = st.samples;
   out.pos.assign(s.pos.begin() + n_halo, s.pos.end());
-  out.normal.assign(s.normal.begin() + n_halo, s.normal.end());
-  out.rho.assign(s.rho.begin() + n_halo, s.rho.end());
   out.cell.assign(s.cell.begin() + n_halo, s.cell.end());
   out.shell.assign(s.shell.begin() + n_halo, s.shell.end());
   st.stats.scaffold_points = st.scaffold.pos.size();
@@ -248,8 +251,8 @@ std::vector<std::array<int, 3>> block_triangles(const SkinModel& skin, const Rub
       Samples& s = st.samples;
       const int id = static_cast<int>(s.pos.size());
       s.pos.push_back(bl.pos[i]);
-      s.normal.push_back(bl.normal[i]);
-      s.rho.push_back(bl.rho[i]);
+      s.normal.push_back(skin.normal(bl.pos[i], bl.cell[i]));
+      s.rho.push_back(skin.local_length_scale(bl.pos[i], bl.cell[i]));
       s.cell.push_back(bl.cell[i]);
       s.shell.push_back(bl.shell[i]);
       global.push_back(static_cast<int>(first[k] + i));
@@ -271,6 +274,16 @@ std::vector<std::array<int, 3>> block_triangles(const SkinModel& skin, const Rub
     out.push_back(flipped ? smallest_first(a, c, bb) : smallest_first(a, bb, c));
   }
   return out;
+}
+
+// Hands the pages of freed blocks back to the system. The blocks' arrays lie in malloc's heap,
+// which keeps freed chunks: without this, the mesh's arrays, allocated afresh while the blocks
+// are copied into them, would add to the blocks' pages instead of replacing them (1.7 GB of
+// the peak on 1ihm).
+void return_freed_memory() {
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
 }
 
 // Runs body(i) for i in [0, n) on the arena's threads, one block per task.
@@ -338,8 +351,6 @@ void repair_blocks(const SkinModel& skin, const SkinTopology& topology, const Ru
         BlockSamples& bl = blocks[ids[i]];
         const BlockSamples& a = added[i];
         bl.pos.insert(bl.pos.end(), a.pos.begin(), a.pos.end());
-        bl.normal.insert(bl.normal.end(), a.normal.begin(), a.normal.end());
-        bl.rho.insert(bl.rho.end(), a.rho.begin(), a.rho.end());
         bl.cell.insert(bl.cell.end(), a.cell.begin(), a.cell.end());
         bl.shell.insert(bl.shell.end(), a.shell.begin(), a.shell.end());
         add_stats(bl.stats, a.stats);
@@ -529,15 +540,23 @@ MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology
     stats.peak_block_cells = std::max({stats.peak_block_cells, blocks[b].cells, cells[b]});
   }
   out.pos.reserve(first[n]);
-  out.normal.reserve(first[n]);
-  out.rho.reserve(first[n]);
+  out.normal.resize(first[n]);
+  out.rho.resize(first[n]);
   out.shell.reserve(first[n]);
-  for (BlockSamples& bl : blocks) {
+  for (std::size_t b = 0; b < n; ++b) {
+    BlockSamples& bl = blocks[b];
     out.pos.insert(out.pos.end(), bl.pos.begin(), bl.pos.end());
-    out.normal.insert(out.normal.end(), bl.normal.begin(), bl.normal.end());
-    out.rho.insert(out.rho.end(), bl.rho.begin(), bl.rho.end());
     out.shell.insert(out.shell.end(), bl.shell.begin(), bl.shell.end());
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, bl.pos.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          out.normal[first[b] + i] = skin.normal(bl.pos[i], bl.cell[i]);
+          out.rho[first[b] + i] = skin.local_length_scale(bl.pos[i], bl.cell[i]);
+        }
+      });
+    });
     bl = BlockSamples();
+    return_freed_memory();
   }
   std::size_t total = 0;
   for (const auto& t : triangles) total += t.size();
@@ -548,6 +567,7 @@ MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology
   for (auto& t : triangles) {
     out.triangles.insert(out.triangles.end(), t.begin(), t.end());
     t = {};
+    return_freed_memory();
   }
   stats.seconds_cleanup = seconds_since(t1);
   return out;
