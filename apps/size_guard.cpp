@@ -21,9 +21,9 @@ std::string rounded(double value) {
   return text.str();
 }
 
-constexpr double kModelBytesPerBall = 9.5e3;
+constexpr double kModelBytesPerBall = 9e3;
 constexpr double kBytesPerSample = 1.6e3;
-constexpr double kBlockBytesPerSample = 0.7e3;
+constexpr double kBlockBytesPerSample = 0.25e3;
 
 double physical_memory_bytes() {
   const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
@@ -55,19 +55,20 @@ void check_run_size(const surface::SkinModel& model, const surface::RubParameter
                     const volume::VolumeParameters* volume, bool force) {
   if (force) return;
   const double samples = surface::estimate_samples(model, rub.gamma);
-  // In blocks (the default for a surface this large) the mesher holds about 0.5 kB a sample.
   const bool blocks = surface::meshes_in_blocks(model, rub, samples);
   const double bound = blocks ? kMaxSurfaceSamplesInBlocks : kMaxSurfaceSamples;
   if (samples > bound)
     throw CLI::ValidationError("--epsilon/--gamma",
                                "the surface would need about " + rounded(samples) + " samples (gamma " +
                                    rounded(rub.gamma) + "), more than the " + rounded(bound) +
-                                   " that fit in memory (about " + (blocks ? "0.7" : "1.6") +
+                                   " that fit in memory (about " +
+                                   rounded((blocks ? kBlockBytesPerSample : kBytesPerSample) / 1e3) +
                                    " kB each); raise --epsilon/--gamma, or --force to try anyway");
-  // The skin model itself (regular triangulation and mixed complex) holds about 9 kB a ball
-  // (1f2n: 2,440 MB by the end of its topology, 271,560 balls); in blocks the mesher added
-  // 0.49 kB a sample on 1f2n on 2 threads, and the estimate falls short of the samples meshed by
-  // up to a fifth (1ihm): 0.7 kB is assumed.
+  // The skin model itself (regular triangulation and mixed complex) and the topology hold about
+  // 8.4 kB a ball (1f2n: 2,179 MB by the end of the topology, 271,860 balls; 3j6r 8,272 MB for
+  // 1,032,840 before the facet normals were cut). In blocks the mesher added 134 B a sample
+  // meshed on 3j6r on 2 threads, but the estimate fell short of the samples meshed there by two
+  // fifths (47 million estimated, 78 million meshed): 0.25 kB an estimated sample is assumed.
   const double gb = (kModelBytesPerBall * static_cast<double>(model.num_balls()) +
                      (blocks ? kBlockBytesPerSample : kBytesPerSample) * samples) / 1e9;
   const double machine_gb = physical_memory_bytes() / 1e9;

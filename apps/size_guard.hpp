@@ -9,7 +9,7 @@
 //     grading's sizing field alone makes meshes of the surface's size).
 // Bounds: kMaxSurfaceSamples and kMaxTets, about 16 GB each at the measured 1.6 kB a sample
 // (mesher in one triangulation) and 0.4 kB a tet (either backend); in blocks the mesher holds
-// about 0.5 kB a sample (1f2n), kMaxSurfaceSamplesInBlocks.
+// about 0.25 kB an estimated sample (3j6r), kMaxSurfaceSamplesInBlocks.
 #pragma once
 
 #include <cstddef>
@@ -21,7 +21,7 @@
 namespace skinmesh::apps {
 
 constexpr double kMaxSurfaceSamples = 1e7;
-constexpr double kMaxSurfaceSamplesInBlocks = 2.5e7;  // meshing in blocks (RubParameters::block_width)
+constexpr double kMaxSurfaceSamplesInBlocks = 8e7;  // meshing in blocks (RubParameters::block_width)
 constexpr double kMaxTets = 4e7;
 
 // 0 when max_volume is 0 (no bound to estimate from).

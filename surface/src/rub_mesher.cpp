@@ -257,18 +257,31 @@ MeshedSamples mesh_serially(const SkinModel& skin, const SkinTopology& topology,
 }
 
 // The theory promises a closed mesh per shell; say so when this sampling did not deliver one.
+// Edges are counted in passes over ranges of their lower vertex, at most kEdgesPerPass at a time:
+// all 470 million edge uses of 3j6r at once would add 3.7 GB to the peak.
+constexpr std::size_t kEdgesPerPass = std::size_t(1) << 25;
+
 void check_shells_closed(const SurfaceMesh& m, std::size_t n_shells, std::vector<std::string>& warnings) {
   std::vector<std::size_t> shell_triangles(n_shells, 0), shell_boundary(n_shells, 0);
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) ++shell_triangles[m.triangle_shell[t]];
+  const std::size_t uses = 3 * m.triangles.size(), n = m.vertices.size();
+  const std::size_t passes = std::max<std::size_t>(1, (uses + kEdgesPerPass - 1) / kEdgesPerPass);
+  const std::size_t span = (n + passes - 1) / passes;
   std::vector<EdgeKey> edges;  // sorted, each edge's uses are a run
-  edges.reserve(3 * m.triangles.size());
-  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-    ++shell_triangles[m.triangle_shell[t]];
-    for (int k = 0; k < 3; ++k) edges.push_back(edge_key(m.triangles[t][k], m.triangles[t][(k + 1) % 3]));
-  }
-  std::sort(edges.begin(), edges.end());
-  for (std::size_t i = 0, j = 0; i < edges.size(); i = j) {
-    while (j < edges.size() && edges[j] == edges[i]) ++j;
-    if (j - i != 2) ++shell_boundary[m.vertex_shell[edge_a(edges[i])]];
+  edges.reserve(std::min(uses, 2 * kEdgesPerPass));
+  for (std::size_t lo = 0; lo < n; lo += span) {
+    const std::size_t hi = std::min(n, lo + span);
+    edges.clear();
+    for (const auto& t : m.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const EdgeKey e = edge_key(t[k], t[(k + 1) % 3]);
+        if (static_cast<std::size_t>(edge_a(e)) >= lo && static_cast<std::size_t>(edge_a(e)) < hi) edges.push_back(e);
+      }
+    std::sort(edges.begin(), edges.end());
+    for (std::size_t i = 0, j = 0; i < edges.size(); i = j) {
+      while (j < edges.size() && edges[j] == edges[i]) ++j;
+      if (j - i != 2) ++shell_boundary[m.vertex_shell[edge_a(edges[i])]];
+    }
   }
   for (std::size_t i = 0; i < n_shells; ++i) {
     if (shell_triangles[i] == 0)

@@ -40,7 +40,10 @@ FacetPlane SkinModel::Impl::facet_plane(CellId x, CellId y, int v) const {
 
 void SkinModel::Impl::build_facets() {
   const CellId n = dim_begin[4];
-  plane.resize(up_cell.size());
+  plane_offset.resize(up_cell.size());
+  const int edge_pairs = up_begin[dim_begin[1]], tri_pairs = up_begin[dim_begin[2]];
+  edge_pair_normal.resize(static_cast<std::size_t>(tri_pairs - edge_pairs));
+  tri_pair_flipped.resize(static_cast<std::size_t>(up_begin[dim_begin[3]] - tri_pairs));
   down_pair.assign(n, {-1, -1, -1, -1});
   // Every pair is written by its lower cell only, and every (y, i) slot by the one face it names:
   // the loop runs in parallel and gives the same arrays on any thread count.
@@ -48,7 +51,10 @@ void SkinModel::Impl::build_facets() {
     for (CellId x = r.begin(); x != r.end(); ++x)
       for (int j = up_begin[x]; j < up_begin[x + 1]; ++j) {
         const CellId y = up_cell[j];
-        plane[j] = facet_plane(x, y, up_vertex[j]);
+        const FacetPlane p = facet_plane(x, y, up_vertex[j]);
+        plane_offset[j] = p.offset;
+        if (x >= dim_begin[1] && x < dim_begin[2]) edge_pair_normal[j - edge_pairs] = p.normal;
+        if (x >= dim_begin[2]) tri_pair_flipped[j - tri_pairs] = p.normal.dot(axis[x]) < 0.0;
         // x omits exactly one vertex of y: that vertex's slot names the pair from y's side.
         for (int i = 0; i < 4; ++i)
           if (down[y][i] == x) down_pair[y][i] = j;

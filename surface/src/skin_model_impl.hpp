@@ -88,9 +88,14 @@ struct SkinModel::Impl {
   std::vector<int> up_vertex;                   // the ball the coface adds
   std::vector<CellId> ball_cell;                // ball -> its vertex cell, -1 when hidden
   // The facet of each (face, coface) pair, indexed like up_cell: one plane seen from both of its
-  // cells, so the two sides agree bit for bit and the walk is consistent. Stored once, as the
-  // largest array of the model (about 80 pairs a ball).
-  std::vector<FacetPlane> plane;
+  // cells, so the two sides agree bit for bit and the walk is consistent (about 80 pairs a
+  // ball). Its offset is stored for every pair, its normal only for an edge-triangle pair: a
+  // vertex-edge pair's normal is the edge's direction and a triangle-tetrahedron pair's is the
+  // triangle's axis or its negation (tri_pair_flipped), recomputed by pair_plane as
+  // facet_plane computes them (12 bytes a pair instead of 32 for most).
+  std::vector<double> plane_offset;
+  std::vector<Vec3> edge_pair_normal;            // pairs from up_begin[dim_begin[1]] to up_begin[dim_begin[2]]
+  std::vector<unsigned char> tri_pair_flipped;   // pairs from up_begin[dim_begin[2]] to up_begin[dim_begin[3]]
   std::vector<std::array<int, 4>> down_pair;    // down_pair[c][i]: the pair (down[c][i], c), -1 padded
 
   int dim(CellId c) const {
@@ -109,6 +114,8 @@ struct SkinModel::Impl {
   }
   // The plane between lower cell x and upper cell y = x + ball v.
   FacetPlane facet_plane(CellId x, CellId y, int v) const;
+  // The same for pair j (lower cell x, added ball v), from the stored parts.
+  FacetPlane pair_plane(int j, CellId x, int v) const;
   void build_facets();
 
   // Locate by walking; see skin_locate.cpp.
@@ -129,8 +136,21 @@ void SkinModel::Impl::for_each_facet(CellId c, const Vec3& x, Visit&& visit) con
   (void)x;
   // A vertex cell has no faces (its down entries are -1); face i of a k-cell omits vertex i.
   if (c >= dim_begin[1])
-    for (int i = dim(c); i >= 0; --i) visit(down[c][i], plane[down_pair[c][i]], -1.0);
-  for (int j = up_begin[c]; j < up_begin[c + 1]; ++j) visit(up_cell[j], plane[j], +1.0);
+    for (int i = dim(c); i >= 0; --i) visit(down[c][i], pair_plane(down_pair[c][i], down[c][i], verts[c][i]), -1.0);
+  for (int j = up_begin[c]; j < up_begin[c + 1]; ++j) visit(up_cell[j], pair_plane(j, c, up_vertex[j]), +1.0);
+}
+
+inline FacetPlane SkinModel::Impl::pair_plane(int j, CellId x, int v) const {
+  Vec3 n;
+  if (x < dim_begin[1]) {
+    n = centers[v] - centers[verts[x][0]];
+  } else if (x < dim_begin[2]) {
+    return {edge_pair_normal[j - up_begin[dim_begin[1]]], plane_offset[j]};
+  } else {
+    n = tri_pair_flipped[j - up_begin[dim_begin[2]]] ? Vec3(-axis[x]) : axis[x];
+  }
+  const double nn = n.norm();
+  return {nn > 0.0 ? Vec3(n / nn) : Vec3::Zero(), plane_offset[j]};
 }
 
 // The implementation behind a model, for the library's algorithms (topology.cpp).
