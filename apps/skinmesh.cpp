@@ -662,6 +662,7 @@ Json surface_json(const SurfaceReport& r) {
         {"halo_insertions", r.mesher.halo_insertions},
         {"wide_blocks", r.mesher.wide_blocks},
         {"repaired_blocks", r.mesher.repaired_blocks},
+        {"rebuilt_blocks", r.mesher.rebuilt_blocks},
         {"peak_block_cells", r.mesher.peak_block_cells},
         {"seconds_sampling", r.mesher.seconds_meshing},
         {"seconds_restricted_triangles", r.mesher.seconds_cleanup}}},

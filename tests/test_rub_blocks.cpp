@@ -97,8 +97,11 @@ void check_blocked_against_serial(const std::string& file, double probe, int axe
   EXPECT_NEAR(ratio, 1.0, 0.01) << blocked.result.mesh.vertices.size() << " vertices in blocks, "
                                 << serial.mesh.vertices.size() << " serially";
   print_row(file + " blocks", atoms.centers.size(), blocked, s);
-  std::printf("  %zu blocks, %zu wide, %zu repaired, %zu halo insertions\n", blocked.result.stats.blocks,
-              blocked.result.stats.wide_blocks, blocked.result.stats.repaired_blocks, blocked.result.stats.halo_insertions);
+  const RubStats& bs = blocked.result.stats;
+  std::printf("  %zu blocks, %zu wide, %zu repaired, %zu rebuilt, %zu halo insertions\n", bs.blocks, bs.wide_blocks,
+              bs.repaired_blocks, bs.rebuilt_blocks, bs.halo_insertions);
+  // Triangles come from the blocks' own triangulations unless samples may have come after.
+  if (bs.wide_blocks == 0 && bs.repaired_blocks == 0) EXPECT_EQ(bs.rebuilt_blocks, 0u);
 }
 
 }  // namespace
@@ -121,6 +124,18 @@ TEST(RubBlocks, SkinABlockLeftUnsampledIsRepaired) {
   check_blocked_against_serial("2lzt.pqr", 1.4, 3, 8, 12.0, &stats);
   EXPECT_GE(stats.repaired_blocks, 1u);
   EXPECT_GE(stats.wide_blocks, 1u);
+  EXPECT_GE(stats.rebuilt_blocks, stats.repaired_blocks);
+}
+
+// Past the repaired layer and its neighbours, blocks keep the triangles they took at the end of
+// their sampling; those that compute theirs again from the final samples meet them at seams,
+// and the mesh checks see every one.
+TEST(RubBlocks, RebuiltBlocksMeetBlocksThatKeptTheirTriangles) {
+  RubStats stats;
+  check_blocked_against_serial("actin-dimer.pqr", 1.4, 3, 27, 12.0, &stats);
+  EXPECT_GE(stats.repaired_blocks, 1u);
+  EXPECT_GE(stats.rebuilt_blocks, 1u);
+  EXPECT_LT(stats.rebuilt_blocks, stats.blocks);
 }
 
 // A mesh in blocks that is not closed is meshed again in one triangulation only below

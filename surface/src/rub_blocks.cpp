@@ -11,9 +11,12 @@
 // its box: that closes the seams and whatever the neighbours left near their edges (narrow reach
 // first, the wide one when a placement falls beyond it in a finished block); what it leaves at
 // the faces of unfinished neighbours is theirs to close. With one axis cut these are the two
-// phases of slabs, even then odd. Last, every block: the restricted Delaunay triangles of the
-// final samples, each triangle computed by the one block that holds its lowest-numbered
-// vertex, in a triangulation of the samples within `triangle_halo` of the block.
+// phases of slabs, even then odd. A triangle belongs to one block (BlockLayout::triangle_owner),
+// the last to run of those that may place a sample deciding it: at the end of its sampling that
+// block's own triangulation holds every such sample, and it takes its restricted Delaunay
+// triangles from there, with no second triangulation. Where a block took the wide reach or was
+// repaired, samples may have come after its neighbours took theirs: those blocks compute their
+// triangles again at the end, in a triangulation of the final samples near them.
 //
 // Every decision about a place depends only on the samples within 0.57 rho of it (the radius
 // bound of rub_scaffold.cpp; the gamma-ball test reaches less far), and halo - reach exceeds
@@ -25,6 +28,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
@@ -51,6 +55,53 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 // Blocks of about this many samples (estimate_samples) each, where the skin is wide enough.
 constexpr double kBlockSamples = 200000;
 
+// A sample of block b or of one of its neighbours: the neighbour's offset in the grid (0..26,
+// b itself 13) and the sample's index in that block's arrays, in 4 bytes (a triangle's corner
+// before the samples are numbered globally).
+using SampleRef = std::uint32_t;
+constexpr int kRefIndexBits = 27;
+
+SampleRef sample_ref(const BlockLayout& layout, std::size_t b, std::size_t from, std::size_t index) {
+  if (index >> kRefIndexBits) throw std::length_error("RUB mesher: a block of more than 2^27 samples");
+  const auto c = layout.coords(b), f = layout.coords(from);
+  const int slot = (f[0] - c[0] + 1) + 3 * (f[1] - c[1] + 1) + 9 * (f[2] - c[2] + 1);
+  return (static_cast<SampleRef>(slot) << kRefIndexBits) | static_cast<SampleRef>(index);
+}
+std::size_t ref_block(const BlockLayout& layout, std::size_t b, SampleRef r) {
+  const int slot = static_cast<int>(r >> kRefIndexBits);
+  auto c = layout.coords(b);
+  c[0] += slot % 3 - 1;
+  c[1] += slot / 3 % 3 - 1;
+  c[2] += slot / 9 - 1;
+  return layout.index(c);
+}
+std::size_t ref_index(SampleRef r) { return r & ((SampleRef(1) << kRefIndexBits) - 1); }
+
+// The lexicographically least of a triangle's corners: the point its owner is chosen by, the
+// same in every triangulation that holds the triangle.
+const Vec3& least_corner(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const auto less = [](const Vec3& x, const Vec3& y) {
+    return std::lexicographical_compare(x.data(), x.data() + 3, y.data(), y.data() + 3);
+  };
+  const Vec3& ab = less(b, a) ? b : a;
+  return less(c, ab) ? c : ab;
+}
+
+// The restricted Delaunay triangles of st's samples that block b owns, oriented out of the
+// body, each corner as id_of(local sample id).
+template <class Id, class IdOf>
+std::vector<std::array<Id, 3>> owned_triangles(const State& st, const BlockLayout& layout, std::size_t b,
+                                               const IdOf& id_of) {
+  const std::vector<Vec3>& pos = st.samples.pos;
+  const auto owned = [&](int x, int y, int z) { return layout.triangle_owner(least_corner(pos[x], pos[y], pos[z])) == b; };
+  std::vector<std::array<Id, 3>> out;
+  for (const auto& [key, flipped] : restricted_delaunay_triangles(st, nullptr, owned)) {
+    const Id x = id_of(key[0]), y = id_of(key[1]), z = id_of(key[2]);
+    out.push_back(flipped ? std::array<Id, 3>{x, z, y} : std::array<Id, 3>{x, y, z});
+  }
+  return out;
+}
+
 // What one block's sampling produced: its own samples (not the neighbours' it inserted). A
 // sample's normal and local length scale are functions of its position and mixed cell, computed
 // where they are needed (add_sample computes them the same way): 32 bytes a sample, not 64.
@@ -61,12 +112,14 @@ struct BlockSamples {
   RubStats stats;
   std::size_t cells = 0;  // of its triangulation at the end
   std::vector<Vec3> overflow_points;  // placements in finished blocks beyond the wide reach
+  // The triangles it owns, from its triangulation at the end of its first sampling.
+  std::vector<std::array<SampleRef, 3>> triangles;
 };
 
 // Neighbour samples in spatial order, with where they came from.
 struct HaloSample {
   Point p;
-  const BlockSamples* from;
+  std::size_t block;
   int index;
 };
 
@@ -98,22 +151,25 @@ class BlockProgress {
   std::mutex mutex_;
 };
 
-// How a block run treats its block: the first sampling (seeded, overflow raises BlockOverflow),
-// the same with the wide reach (overflow recorded), or a repair (no seeds, overflow recorded).
+// How a block run treats its block: the first sampling (seeded, overflow raises BlockOverflow,
+// the owned triangles taken at the end), the same with the wide reach (overflow recorded), or a
+// repair (no seeds, overflow recorded, no triangles).
 struct BlockRun {
   const BlockLayout::Reach* far;
   bool seeds = true;
   bool record_overflow = false;
 };
 
-// Samples one block: its finished neighbours' samples first (and in a repair its own, which
-// are among them), then the front they leave, then the block's own seeds. done[k]: block k is
-// finished (skin beyond reach there is an alarm). Returns the new samples only. Throws
-// ScaffoldConflict as the serial mesher does.
+// Samples one block: the samples of the finished blocks `neighbours` first (in a repair the
+// block's own are among them), then the front they leave, then the block's own seeds. done[k]:
+// block k is finished (skin beyond reach there is an alarm). Returns the new samples only, and
+// after a first sampling the triangles the block owns. Throws ScaffoldConflict as the serial
+// mesher does.
 BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
                           const BlockLayout& layout, std::size_t b, const BlockRun& run,
-                          const ScaffoldPoints* scaffold, const std::vector<const BlockSamples*>& neighbours,
-                          const std::vector<char>& done, BlockProgress& progress) {
+                          const ScaffoldPoints* scaffold, const std::vector<BlockSamples>& blocks,
+                          const std::vector<std::size_t>& neighbours, const std::vector<char>& done,
+                          BlockProgress& progress) {
   const BlockLayout::Reach& far = *run.far;
   const Box own = layout.box(b);
   const bool extends = !neighbours.empty();
@@ -138,16 +194,23 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
   };
 
   std::vector<HaloSample> halo;
-  for (const BlockSamples* nb : neighbours)
-    for (std::size_t i = 0; i < nb->pos.size(); ++i)
-      if (seen.contains(nb->pos[i])) halo.push_back({point(nb->pos[i]), nb, static_cast<int>(i)});
+  for (const std::size_t k : neighbours) {
+    const BlockSamples& nb = blocks[k];
+    for (std::size_t i = 0; i < nb.pos.size(); ++i)
+      if (seen.contains(nb.pos[i])) halo.push_back({point(nb.pos[i]), k, static_cast<int>(i)});
+  }
   CGAL::spatial_sort(halo.begin(), halo.end(), CGAL::Spatial_sort_traits_adapter_3<K, HaloPointMap>());
   DT::Cell_handle hint;
+  std::vector<SampleRef> halo_ref;  // of local sample i < n_halo
   for (const HaloSample& h : halo) {
-    st.current_shell = h.from->shell[h.index];
-    const DT::Vertex_handle v = insert_sample(st, h.from->pos[h.index], h.from->cell[h.index], hint);
-    if (v != DT::Vertex_handle()) hint = v->cell();
+    const BlockSamples& nb = blocks[h.block];
+    st.current_shell = nb.shell[h.index];
+    const DT::Vertex_handle v = insert_sample(st, nb.pos[h.index], nb.cell[h.index], hint);
+    if (v == DT::Vertex_handle()) continue;
+    hint = v->cell();
+    if (run.seeds) halo_ref.push_back(sample_ref(layout, b, h.block, static_cast<std::size_t>(h.index)));
   }
+  halo = {};
   const std::size_t n_halo = st.samples.pos.size();
   reported = n_halo;  // the neighbours counted them
   st.stats.halo_insertions = n_halo;
@@ -171,6 +234,11 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
   }
   report();
   BlockSamples out;
+  if (run.seeds)
+    out.triangles = owned_triangles<SampleRef>(st, layout, b, [&](int i) {
+      const std::size_t id = static_cast<std::size_t>(i);
+      return id < n_halo ? halo_ref[id] : sample_ref(layout, b, b, id - n_halo);
+    });
   Samples& s = st.samples;
   out.pos.assign(s.pos.begin() + n_halo, s.pos.end());
   out.cell.assign(s.cell.begin() + n_halo, s.cell.end());
@@ -187,13 +255,14 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
 // one when the narrow one overflows; a repair (repair = true) takes the wide one at once.
 BlockSamples sample_block_safely(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
                                  const BlockLayout& layout, std::size_t b, const ScaffoldPoints* scaffold,
-                                 const std::vector<const BlockSamples*>& neighbours, const std::vector<char>& done,
-                                 BlockProgress& progress, bool repair = false) {
+                                 const std::vector<BlockSamples>& blocks, const std::vector<std::size_t>& neighbours,
+                                 const std::vector<char>& done, BlockProgress& progress, bool repair = false) {
   const auto sample = [&](const BlockRun& run) {
     try {
-      return sample_block(skin, topology, params, layout, b, run, scaffold, neighbours, done, progress);
+      return sample_block(skin, topology, params, layout, b, run, scaffold, blocks, neighbours, done, progress);
     } catch (const ScaffoldConflict&) {
-      BlockSamples out = sample_block(skin, topology, params, layout, b, run, nullptr, neighbours, done, progress);
+      BlockSamples out =
+          sample_block(skin, topology, params, layout, b, run, nullptr, blocks, neighbours, done, progress);
       out.stats.scaffold_dropped = true;
       return out;
     }
@@ -230,16 +299,32 @@ std::vector<std::size_t> block_and_neighbours(const BlockLayout& layout, std::si
   return ids;
 }
 
-// The last step for one block: the restricted Delaunay triangles whose lowest-numbered vertex
-// lies in it, in global sample numbers (first[k] is block k's first sample). Samples lie within
-// the wide reach of their block, and blocks that are not neighbours are min_width apart, more
-// than the wide reach and triangle_halo together: the neighbours hold every sample it needs.
+// Blocks whose triangles, taken at the end of their first sampling, may lack samples placed
+// since: the lower-colour neighbours of a block that took the wide reach (it may place samples
+// beyond their owner margin), and a repaired block with all its neighbours.
+std::vector<std::size_t> blocks_to_rebuild(const BlockLayout& layout, const std::vector<BlockSamples>& blocks) {
+  std::vector<char> rebuild(blocks.size(), 0);
+  for (std::size_t j = 0; j < blocks.size(); ++j) {
+    const bool wide = blocks[j].stats.wide_blocks > 0, repaired = blocks[j].stats.repaired_blocks > 0;
+    if (repaired) rebuild[j] = 1;
+    for (const std::size_t k : layout.neighbours(j))
+      if (repaired || (wide && layout.color(k) < layout.color(j))) rebuild[k] = 1;
+  }
+  std::vector<std::size_t> out;
+  for (std::size_t b = 0; b < blocks.size(); ++b)
+    if (rebuild[b]) out.push_back(b);
+  return out;
+}
+
+// A block's owned triangles computed again from the final samples, in global sample numbers
+// (first[k] is block k's first sample), in a triangulation of the samples within owner_margin
+// + triangle_halo of the block: they lie in it and its neighbours (samples of other blocks are
+// more than min_width - wide reach away).
 std::vector<std::array<int, 3>> block_triangles(const SkinModel& skin, const RubParameters& params,
-                                                     const BlockLayout& layout, std::size_t b,
-                                                     const std::vector<BlockSamples>& blocks,
-                                                     const std::vector<std::size_t>& first, std::size_t& cells) {
-  const Box own = layout.box(b);
-  const Box seen = own.grown(layout.triangle_halo);
+                                                const BlockLayout& layout, std::size_t b,
+                                                const std::vector<BlockSamples>& blocks,
+                                                const std::vector<std::size_t>& first, std::size_t& cells) {
+  const Box seen = layout.box(b).grown(layout.owner_margin + layout.triangle_halo);
   State st(skin, params);
   start_triangulation(st, nullptr);
   std::vector<int> global;  // local sample id -> global
@@ -262,18 +347,7 @@ std::vector<std::array<int, 3>> block_triangles(const SkinModel& skin, const Rub
   st.dt.insert(points.begin(), points.end());  // spatially sorted by CGAL; info = local id
   points = {};
   cells = st.dt.number_of_cells();
-  std::vector<std::array<int, 3>> out;
-  // Owner of a triangle: the block of its lowest-numbered vertex (all blocks see the same positions).
-  const auto owned = [&](int a, int bb, int c) {
-    const int low = std::min({global[a], global[bb], global[c]});
-    const int local = low == global[a] ? a : low == global[bb] ? bb : c;
-    return own.contains(st.samples.pos[local]);
-  };
-  for (const auto& [key, flipped] : restricted_delaunay_triangles(st, nullptr, owned)) {
-    const int a = global[key[0]], bb = global[key[1]], c = global[key[2]];
-    out.push_back(flipped ? smallest_first(a, c, bb) : smallest_first(a, bb, c));
-  }
-  return out;
+  return owned_triangles<int>(st, layout, b, [&](int i) { return global[static_cast<std::size_t>(i)]; });
 }
 
 // Hands the pages of freed blocks back to the system. The blocks' arrays lie in malloc's heap,
@@ -343,9 +417,8 @@ void repair_blocks(const SkinModel& skin, const SkinTopology& topology, const Ru
         if (layout.color(b) == color) ids.push_back(b);
       std::vector<BlockSamples> added(ids.size());
       for_each_block(arena, ids.size(), [&](std::size_t i) {
-        std::vector<const BlockSamples*> seen;
-        for (std::size_t k : block_and_neighbours(layout, ids[i])) seen.push_back(&blocks[k]);
-        added[i] = sample_block_safely(skin, topology, params, layout, ids[i], scaffold, seen, done, progress, true);
+        added[i] = sample_block_safely(skin, topology, params, layout, ids[i], scaffold, blocks,
+                                       block_and_neighbours(layout, ids[i]), done, progress, true);
       });
       for (std::size_t i = 0; i < ids.size(); ++i) {
         BlockSamples& bl = blocks[ids[i]];
@@ -381,10 +454,15 @@ BlockLayout empty_layout(const SkinModel& skin) {
   const auto reach = [rho_max](double r) { return BlockLayout::Reach{r, r + 0.5 * rho_max, r + 2.5 * rho_max}; };
   layout.narrow = reach(rho_max);
   layout.wide = reach(2.0 * ball_max);
-  layout.triangle_halo = 1.5 * rho_max;
+  // Decisions see 0.57 rho of a corner. A block sees its finished neighbours' samples up to
+  // its halo, beyond the owner margin plus triangle_halo: all that decide its triangles.
+  layout.triangle_halo = 1.2 * rho_max;
+  layout.owner_margin = layout.narrow.reach + layout.triangle_halo;
   // Concurrent blocks of one colour place samples within reach of their boxes and decide within
-  // 0.57 rho of them: the block between keeps them apart.
-  layout.min_width = 2.0 * layout.wide.reach + rho_max;
+  // 0.57 rho of them: the block between keeps them apart. Samples of a block that is not a
+  // neighbour (up to the wide reach past it) stay clear of what decides a block's triangles.
+  layout.min_width = std::max(2.0 * layout.wide.reach + rho_max,
+                              layout.wide.reach + layout.owner_margin + layout.triangle_halo + 0.5 * rho_max);
   return layout;
 }
 
@@ -425,12 +503,40 @@ Box BlockLayout::box(std::size_t b) const {
   return out;
 }
 
-std::size_t BlockLayout::block_of(const Vec3& x) const {
+std::size_t BlockLayout::index(const std::array<int, 3>& c) const {
   const auto d = dims();
-  std::array<std::size_t, 3> c{};
-  for (int a = 0; a < 3; ++a)
-    c[a] = static_cast<std::size_t>(std::upper_bound(cuts[a].begin(), cuts[a].end(), x[a]) - cuts[a].begin());
-  return c[0] + static_cast<std::size_t>(d[0]) * (c[1] + static_cast<std::size_t>(d[1]) * c[2]);
+  return static_cast<std::size_t>(c[0]) +
+         static_cast<std::size_t>(d[0]) * (static_cast<std::size_t>(c[1]) + static_cast<std::size_t>(d[1]) * static_cast<std::size_t>(c[2]));
+}
+
+std::size_t BlockLayout::block_of(const Vec3& x) const {
+  std::array<int, 3> c{};
+  for (int a = 0; a < 3; ++a) c[a] = static_cast<int>(std::upper_bound(cuts[a].begin(), cuts[a].end(), x[a]) - cuts[a].begin());
+  return index(c);
+}
+
+std::size_t BlockLayout::triangle_owner(const Vec3& p) const {
+  std::array<int, 3> c{};
+  for (int a = 0; a < 3; ++a) {
+    const std::vector<double>& cut = cuts[a];
+    int i = static_cast<int>(std::upper_bound(cut.begin(), cut.end(), p[a]) - cut.begin());
+    // Block i spans [cut[i-1], cut[i]); an even i gives way to an odd neighbour within the margin.
+    if (i % 2 == 0) {
+      if (i > 0 && p[a] < cut[static_cast<std::size_t>(i - 1)] + owner_margin)
+        --i;
+      else if (i < static_cast<int>(cut.size()) && p[a] >= cut[static_cast<std::size_t>(i)] - owner_margin)
+        ++i;
+    }
+    c[a] = i;
+  }
+  return index(c);
+}
+
+std::vector<std::size_t> BlockLayout::of_color(int c) const {
+  std::vector<std::size_t> out;
+  for (std::size_t b = 0; b < size(); ++b)
+    if (color(b) == c) out.push_back(b);
+  return out;
 }
 
 int BlockLayout::color(std::size_t b) const {
@@ -445,8 +551,7 @@ std::vector<std::size_t> BlockLayout::neighbours(std::size_t b) const {
   for (int k = std::max(0, c[2] - 1); k <= std::min(d[2] - 1, c[2] + 1); ++k)
     for (int j = std::max(0, c[1] - 1); j <= std::min(d[1] - 1, c[1] + 1); ++j)
       for (int i = std::max(0, c[0] - 1); i <= std::min(d[0] - 1, c[0] + 1); ++i) {
-        const std::size_t id = static_cast<std::size_t>(i) +
-                               static_cast<std::size_t>(d[0]) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(d[1]) * static_cast<std::size_t>(k));
+        const std::size_t id = index({i, j, k});
         if (id != b) out.push_back(id);
       }
   return out;
@@ -508,15 +613,13 @@ MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology
   BlockProgress progress(params, n);
   std::vector<char> done(n, 0);
   for (int color = 0; color < 8; ++color) {
-    std::vector<std::size_t> ids;
-    for (std::size_t b = 0; b < n; ++b)
-      if (layout.color(b) == color) ids.push_back(b);
+    const std::vector<std::size_t> ids = layout.of_color(color);
     for_each_block(arena, ids.size(), [&](std::size_t i) {
       const std::size_t b = ids[i];
-      std::vector<const BlockSamples*> neighbours;
+      std::vector<std::size_t> neighbours;
       for (std::size_t k : layout.neighbours(b))
-        if (done[k]) neighbours.push_back(&blocks[k]);
-      blocks[b] = sample_block_safely(skin, topology, params, layout, b, sc, neighbours, done, progress);
+        if (done[k]) neighbours.push_back(k);
+      blocks[b] = sample_block_safely(skin, topology, params, layout, b, sc, blocks, neighbours, done, progress);
       progress.block_done();
     });
     for (std::size_t b : ids) done[b] = 1;
@@ -529,15 +632,38 @@ MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology
   const auto t1 = Clock::now();
   std::vector<std::size_t> first(n + 1, 0);
   for (std::size_t b = 0; b < n; ++b) first[b + 1] = first[b] + blocks[b].pos.size();
-  std::vector<std::vector<std::array<int, 3>>> triangles(n);
+  const std::vector<std::size_t> rebuilt = blocks_to_rebuild(layout, blocks);
+  std::vector<std::vector<std::array<int, 3>>> recomputed(n);
   std::vector<std::size_t> cells(n, 0);
-  for_each_block(arena, n, [&](std::size_t b) { triangles[b] = block_triangles(skin, params, layout, b, blocks, first, cells[b]); });
+  for_each_block(arena, rebuilt.size(), [&](std::size_t i) {
+    const std::size_t b = rebuilt[i];
+    recomputed[b] = block_triangles(skin, params, layout, b, blocks, first, cells[b]);
+  });
 
   MeshedSamples out;
   stats.blocks = n;
+  stats.rebuilt_blocks = rebuilt.size();
+  const auto rebuilds = [&](std::size_t b) { return std::binary_search(rebuilt.begin(), rebuilt.end(), b); };
+  std::size_t total = 0;
   for (std::size_t b = 0; b < n; ++b) {
     add_stats(stats, blocks[b].stats);
     stats.peak_block_cells = std::max({stats.peak_block_cells, blocks[b].cells, cells[b]});
+    total += rebuilds(b) ? recomputed[b].size() : blocks[b].triangles.size();
+  }
+  // In block order, each block's freed as it is copied: one copy of the triangles at a time.
+  // Each triangle has one owner; a seam computed twice would fail the mesh checks (an edge of
+  // four triangles).
+  out.triangles.reserve(total);
+  for (std::size_t b = 0; b < n; ++b) {
+    if (rebuilds(b)) {
+      for (const auto& t : recomputed[b]) out.triangles.push_back(smallest_first(t[0], t[1], t[2]));
+    } else {
+      const auto global = [&](SampleRef r) { return static_cast<int>(first[ref_block(layout, b, r)] + ref_index(r)); };
+      for (const auto& t : blocks[b].triangles) out.triangles.push_back(smallest_first(global(t[0]), global(t[1]), global(t[2])));
+    }
+    recomputed[b] = {};
+    blocks[b].triangles = {};
+    return_freed_memory();
   }
   out.pos.reserve(first[n]);
   out.normal.resize(first[n]);
@@ -556,17 +682,6 @@ MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology
       });
     });
     bl = BlockSamples();
-    return_freed_memory();
-  }
-  std::size_t total = 0;
-  for (const auto& t : triangles) total += t.size();
-  // In block order, each block's freed as it is copied: one copy of the triangles at a time.
-  // Each triangle has one owner; a seam computed twice would fail the mesh checks (an edge of
-  // four triangles).
-  out.triangles.reserve(total);
-  for (auto& t : triangles) {
-    out.triangles.insert(out.triangles.end(), t.begin(), t.end());
-    t = {};
     return_freed_memory();
   }
   stats.seconds_cleanup = seconds_since(t1);

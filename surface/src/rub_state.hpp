@@ -366,7 +366,13 @@ struct BlockLayout {
     double reach = 0, alarm = 0, halo = 0;
   };
   Reach narrow, wide;
-  double triangle_halo = 0;  // the same for the restricted Delaunay triangles of a block
+  // How far from a triangle's least vertex (lexicographically) the samples that decide it may
+  // lie: the restricted Delaunay test sees 0.57 rho of a vertex (rub_scaffold.cpp).
+  double triangle_halo = 0;
+  // A triangle belongs to the block of highest colour whose box grown by owner_margin (the
+  // narrow reach plus triangle_halo) holds its least vertex: every block that may place a
+  // sample deciding it runs no later than that one (triangle_owner).
+  double owner_margin = 0;
   double min_width = 0;      // of a block, along each axis cut
   // Interior cuts along x, y and z, ascending; the outer blocks are unbounded. Block (i, j, k)
   // has number i + n_x (j + n_y k).
@@ -375,12 +381,18 @@ struct BlockLayout {
   std::array<int, 3> dims() const;
   std::size_t size() const;
   std::array<int, 3> coords(std::size_t b) const;
+  std::size_t index(const std::array<int, 3>& c) const;  // the block at grid coordinates c
   Box box(std::size_t b) const;
   std::size_t block_of(const Vec3& x) const;  // the block whose box holds x
   // The parity of the block's coordinates (0..7): blocks of one colour are never neighbours.
   int color(std::size_t b) const;
+  std::vector<std::size_t> of_color(int color) const;  // ascending
   // The blocks whose coordinates differ from b's by at most 1 each, b excluded, ascending.
   std::vector<std::size_t> neighbours(std::size_t b) const;
+  // The block a triangle with least vertex p belongs to (see owner_margin). Per axis the boxes
+  // grown by owner_margin that hold p are one or two consecutive ones (blocks are wider than
+  // twice the margin); the odd one of two gives the highest colour, and it is unique.
+  std::size_t triangle_owner(const Vec3& p) const;
 };
 // A block found skin left unsampled farther than reach from its box, in a finished block
 // (thrown unless State::record_overflow).
