@@ -3,6 +3,7 @@
 // normal is the part of (c_v - c_a) orthogonal to lin(delta_X), and it passes through
 // (1-s) z_X + s z_Y. It is computed once and read from both cells, so the walk never sees a
 // point on both sides of one facet.
+#include <algorithm>
 #include <cmath>
 
 #include <tbb/blocked_range.h>
@@ -62,14 +63,45 @@ void SkinModel::Impl::build_facets() {
   });
 }
 
-CellId SkinModel::Impl::start_cell(const Vec3& x) const {
-  const cgal::Bare_point p(x.x(), x.y(), x.z());
-  if (rt.dimension() == 3) {
-    const auto c = rt.locate(cgal::Weighted_point(p, 0.0));
-    if (!rt.is_infinite(c)) return c->info();
+void SkinModel::Impl::build_ball_grid() {
+  // Cells about as wide as the largest ball's radius: a few centres each.
+  for (double w : weights) max_weight = std::max(max_weight, w);
+  ball_grid.reset(std::max(0.5 * std::sqrt(max_weight), 1e-3));
+  ball_lo = Vec3::Constant(HUGE_VAL);
+  ball_hi = Vec3::Constant(-HUGE_VAL);
+  for (CellId c = 0; c < dim_begin[1]; ++c) {
+    const Vec3& p = centers[static_cast<std::size_t>(verts[c][0])];
+    ball_grid.insert(verts[c][0], p);
+    ball_lo = ball_lo.cwiseMin(p);
+    ball_hi = ball_hi.cwiseMax(p);
   }
-  const auto v = rt.nearest_power_vertex(p);
-  return ball_cell[v->info()];
+}
+
+CellId SkinModel::Impl::start_cell(const Vec3& x) const {
+  // The least power distance among the balls found; ties to the lower index.
+  int best = -1;
+  double best_power = HUGE_VAL;
+  const auto consider = [&](int i) {
+    const double pw = (x - centers[static_cast<std::size_t>(i)]).squaredNorm() - weights[static_cast<std::size_t>(i)];
+    if (pw < best_power || (pw == best_power && i < best)) {
+      best_power = pw;
+      best = i;
+    }
+    return false;
+  };
+  const double h = ball_grid.cell_width();
+  const Vec3 gap = (ball_lo - x).cwiseMax(x - ball_hi).cwiseMax(0.0);
+  if (x.allFinite() && gap.maxCoeff() <= 4.0 * h) {
+    // Some ball near x first, then every ball that could be nearer in power:
+    // |x - c|^2 <= best + w_max.
+    for (double reach = 0.0; best < 0 && reach <= 8.0 * h; reach = reach == 0.0 ? h : 2.0 * reach)
+      ball_grid.visit(x, gap.norm() + reach, consider);
+    if (best >= 0) ball_grid.visit(x, std::sqrt(std::max(0.0, best_power + max_weight)), consider);
+  }
+  // Far from every centre (or not a point): a scan, rarely needed.
+  if (best < 0)
+    for (CellId c = 0; c < dim_begin[1]; ++c) consider(verts[c][0]);
+  return ball_cell[static_cast<std::size_t>(best)];
 }
 
 CellId SkinModel::Impl::walk(const Vec3& x, CellId start) const {

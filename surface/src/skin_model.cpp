@@ -193,19 +193,22 @@ SkinModel::SkinModel(const std::vector<Vec3>& centers, const std::vector<double>
   for (int i = 0; i < nb; ++i)
     pts.emplace_back(cgal::Weighted_point(cgal::Bare_point(m.centers[i].x(), m.centers[i].y(), m.centers[i].z()),
                                           m.weights[i]), i);
-  m.rt.insert(pts.begin(), pts.end());
+  cgal::RT rt;
+  rt.insert(pts.begin(), pts.end());
+  pts = {};
 
   // Enumerate the finite simplices as sorted ball-index keys.
   std::array<std::vector<Key>, 4> keys;
   m.ball_cell.assign(nb, -1);
-  for (auto v = m.rt.finite_vertices_begin(); v != m.rt.finite_vertices_end(); ++v)
+  for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end(); ++v)
     keys[0].push_back({v->info(), -1, -1, -1});
-  const int rtdim = m.rt.dimension();
+  const int rtdim = rt.dimension();
+  m.rt_dimension = rtdim;
   if (rtdim >= 1)
-    for (auto e = m.rt.finite_edges_begin(); e != m.rt.finite_edges_end(); ++e)
+    for (auto e = rt.finite_edges_begin(); e != rt.finite_edges_end(); ++e)
       keys[1].push_back(sorted_key({e->first->vertex(e->second)->info(), e->first->vertex(e->third)->info(), -1, -1}, 2));
   if (rtdim >= 2)
-    for (auto f = m.rt.finite_facets_begin(); f != m.rt.finite_facets_end(); ++f) {
+    for (auto f = rt.finite_facets_begin(); f != rt.finite_facets_end(); ++f) {
       Key k{-1, -1, -1, -1};
       int n = 0;
       for (int i = 0; i < 4; ++i)
@@ -213,7 +216,7 @@ SkinModel::SkinModel(const std::vector<Vec3>& centers, const std::vector<double>
       keys[2].push_back(sorted_key(k, 3));
     }
   if (rtdim == 3)
-    for (auto c = m.rt.finite_cells_begin(); c != m.rt.finite_cells_end(); ++c)
+    for (auto c = rt.finite_cells_begin(); c != rt.finite_cells_end(); ++c)
       keys[3].push_back(sorted_key({c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info()}, 4));
   for (auto& ks : keys) std::sort(ks.begin(), ks.end());
 
@@ -267,10 +270,7 @@ SkinModel::SkinModel(const std::vector<Vec3>& centers, const std::vector<double>
         m.up_vertex[slot] = m.verts[c][i];
       }
   m.build_facets();
-  // Tag CGAL cells with their tetrahedron id so point location can start the walk there.
-  if (rtdim == 3)
-    for (auto c = m.rt.finite_cells_begin(); c != m.rt.finite_cells_end(); ++c)
-      c->info() = find(3, sorted_key({c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info()}, 4));
+  m.build_ball_grid();
 }
 
 SkinModel::~SkinModel() = default;

@@ -15,6 +15,7 @@
 #include <CGAL/Triangulation_cell_base_with_info_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
+#include "skinmesh/grid/hash_grid.hpp"
 #include "skinmesh/surface/skin_model.hpp"
 
 namespace skinmesh::surface {
@@ -74,7 +75,13 @@ struct SkinModel::Impl {
   std::size_t dropped = 0;
   std::size_t hidden = 0;
 
-  cgal::RT rt;
+  // Dimension of the regular triangulation (built and dropped by the constructor: its cells
+  // took more memory than the mixed complex's arrays need to be walked).
+  int rt_dimension = -1;
+  // The balls that are vertices of the complex, by centre: where a walk without a hint starts.
+  grid::HashGrid ball_grid;
+  Vec3 ball_lo = Vec3::Zero(), ball_hi = Vec3::Zero();  // their centres' bounding box
+  double max_weight = 0;
 
   // Mixed complex, one entry per simplex of the regular triangulation (finite ones).
   std::array<CellId, 5> dim_begin{};            // cells of dim k are [dim_begin[k], dim_begin[k+1])
@@ -118,7 +125,9 @@ struct SkinModel::Impl {
   FacetPlane pair_plane(int j, CellId x, int v) const;
   void build_facets();
 
-  // Locate by walking; see skin_locate.cpp.
+  // Locate by walking; see skin_locate.cpp. start_cell: the vertex cell of the ball nearest x
+  // in power distance |x - c|^2 - w.
+  void build_ball_grid();
   CellId start_cell(const Vec3& x) const;
   CellId walk(const Vec3& x, CellId start) const;
   // Signed distances to every facet of c: > 0 means violated; calls visit(neighbor, distance).

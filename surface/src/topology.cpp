@@ -188,7 +188,7 @@ SkinTopology compute_topology(const SkinModel& skin) {
   double r_max = 0.0;
   for (double w : m.weights) r_max = std::max(r_max, std::sqrt(w));
 
-  if (m.rt.dimension() == 3) {
+  if (m.rt_dimension == 3) {
     std::vector<std::pair<cgal::Weighted_point, int>> pts;
     pts.reserve(nb);
     for (int i = 0; i < nb; ++i)
