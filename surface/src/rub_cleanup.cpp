@@ -16,10 +16,10 @@ namespace {
 // Orientation of candidate triangle key as its edge list records it (1 flipped, 0 not), or -1
 // when the list does not hold it (beyond the four kept per edge).
 int recorded_orientation(const State& st, const TriKey& key) {
-  const auto it = st.edge_triangles.find(edge_key(key[0], key[1]));
-  if (it == st.edge_triangles.end()) return -1;
-  const int i = it->second.find(key[2]);
-  return i < 0 ? -1 : it->second.is_flipped(i) ? 1 : 0;
+  const EdgeTriangles* list = st.edge_triangles.find(edge_key(key[0], key[1]));
+  if (!list) return -1;
+  const int i = list->find(key[2]);
+  return i < 0 ? -1 : list->is_flipped(i) ? 1 : 0;
 }
 
 // Output index of a far point: after the samples and the scaffold points.

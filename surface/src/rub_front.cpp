@@ -31,14 +31,14 @@ bool is_front(const Samples& s, EdgeKey e, const EdgeTriangles& list) {
 }
 
 bool is_front_edge(const State& st, EdgeKey e) {
-  const auto it = st.edge_triangles.find(e);
-  return it != st.edge_triangles.end() && is_front(st.samples, e, it->second);
+  const EdgeTriangles* list = st.edge_triangles.find(e);
+  return list && is_front(st.samples, e, *list);
 }
 
 void add_candidate(State& st, const TriKey& key, bool flipped) {
   const EdgeKey edges[3] = {edge_key(key[0], key[1]), edge_key(key[1], key[2]), edge_key(key[0], key[2])};
   for (EdgeKey e : edges) {
-    EdgeTriangles& list = st.edge_triangles[e];
+    EdgeTriangles& list = st.edge_triangles.get(e);
     list.add(third_vertex(key, e), flipped);
     if (is_front(st.samples, e, list)) st.front.push_back(e);
   }
@@ -47,12 +47,11 @@ void add_candidate(State& st, const TriKey& key, bool flipped) {
 void remove_candidate(State& st, const TriKey& key) {
   const EdgeKey edges[3] = {edge_key(key[0], key[1]), edge_key(key[1], key[2]), edge_key(key[0], key[2])};
   for (EdgeKey e : edges) {
-    auto it = st.edge_triangles.find(e);
-    if (it == st.edge_triangles.end()) continue;
-    EdgeTriangles& list = it.value();
-    list.remove(third_vertex(key, e));
-    if (list.empty()) st.edge_triangles.erase(it);
-    else if (is_front(st.samples, e, list)) st.front.push_back(e);
+    EdgeTriangles* list = st.edge_triangles.find(e);
+    if (!list) continue;
+    list->remove(third_vertex(key, e));
+    if (list->empty()) st.edge_triangles.erase(e);
+    else if (is_front(st.samples, e, *list)) st.front.push_back(e);
   }
 }
 

@@ -36,8 +36,8 @@ bool try_side(State& st, int a, const Vec3& t, const Vec3& u, double offset, Vec
 }  // namespace
 
 bool locate_new_point(State& st, EdgeKey ab, Vec3& v, CellId& v_cell) {
-  const auto it = st.edge_triangles.find(ab);
-  if (it == st.edge_triangles.end() || it->second.empty()) return false;
+  const EdgeTriangles* list = st.edge_triangles.find(ab);
+  if (!list || list->empty()) return false;
   const int a = edge_a(ab), b = edge_b(ab);
   const Samples& s = st.samples;
   const Vec3 pa = s.pos[a], pb = s.pos[b];
@@ -52,7 +52,7 @@ bool locate_new_point(State& st, EdgeKey ab, Vec3& v, CellId& v_cell) {
   const double offset = st.params.placement_factor * h;
 
   // Away from the candidate triangles: opposite the third vertex when they all lie on one side.
-  const auto& tris = it->second;
+  const EdgeTriangles& tris = *list;
   double side_sum = 0;
   for (const int c : tris) side_sum += side_of_third(st, c, t, u);
   const double side = side_sum > 0 ? -1.0 : 1.0;

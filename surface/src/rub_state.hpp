@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -151,19 +152,6 @@ inline std::uint64_t mix64(std::uint64_t x) {
 struct EdgeKeyHash {
   std::size_t operator()(EdgeKey e) const noexcept { return static_cast<std::size_t>(mix64(e)); }
 };
-// Edge lists by their lower sample id: four buckets per sample (it is the lower end of about three
-// candidate edges), so the lists of the samples near the front, inserted recently and numbered
-// closely, share cache lines instead of being scattered over the table. Runs of 64 ids share a
-// region, and the regions are scattered: where many consecutive samples are the lower end of
-// more than four edges (samples inserted in spatial order, not along a front), the overflow
-// cannot pile up into probe runs that no growth of the table would shorten.
-struct EdgeListHash {
-  std::size_t operator()(EdgeKey e) const noexcept {
-    const std::uint64_t a = e >> 32;
-    return static_cast<std::size_t>((mix64(a >> 6) << 8) | ((a & 63u) << 2) | (e & 3u));
-  }
-};
-
 // Unit normal of the plane of sample triangle p0 p1 p2 (ids sorted): the one formula for it, so
 // the candidate test and the front test see the same vector bit for bit.
 inline Vec3 plane_normal(const Vec3& p0, const Vec3& p1, const Vec3& p2) {
@@ -214,6 +202,65 @@ struct EdgeTriangles {
   const int* end() const { return third.data() + n; }
 };
 
+// The candidate triangles at each edge, by the edge's lower sample id: up to kInline edges in
+// the sample's own slots (a sample is the lower end of about three candidate edges), the rest
+// in a hash map. An index, not a hash: no probe runs to shift on insertion (a robin-hood table
+// keyed this way spent a tenth of the sampling there), and the slots of the samples near the
+// front, numbered closely, share cache lines. 116 bytes a sample, in chunks of 4096 samples.
+class EdgeLists {
+ public:
+  static constexpr int kInline = 4;
+  const EdgeTriangles* find(EdgeKey e) const { return const_cast<EdgeLists*>(this)->find(e); }
+  EdgeTriangles* find(EdgeKey e) {
+    const std::size_t a = static_cast<std::size_t>(edge_a(e));
+    if ((a >> kChunkBits) >= chunks_.size()) return nullptr;
+    Slots& s = slots(a);
+    for (int i = 0; i < kInline; ++i)
+      if (s.upper[i] == edge_b(e)) return &s.tris[i];
+    if (s.spilled == 0) return nullptr;
+    const auto it = spilled_.find(e);
+    return it == spilled_.end() ? nullptr : &it.value();
+  }
+  // The list of edge e, empty when new; valid until the next call of get.
+  EdgeTriangles& get(EdgeKey e) {
+    if (EdgeTriangles* t = find(e)) return *t;
+    const std::size_t a = static_cast<std::size_t>(edge_a(e));
+    while ((a >> kChunkBits) >= chunks_.size()) chunks_.push_back(std::make_unique<Slots[]>(kChunk));
+    Slots& s = slots(a);
+    for (int i = 0; i < kInline; ++i)
+      if (s.upper[i] < 0) {
+        s.upper[i] = edge_b(e);
+        s.tris[i] = EdgeTriangles();
+        return s.tris[i];
+      }
+    ++s.spilled;
+    return spilled_[e];
+  }
+  // Removes edge e's list, which exists.
+  void erase(EdgeKey e) {
+    Slots& s = slots(static_cast<std::size_t>(edge_a(e)));
+    for (int i = 0; i < kInline; ++i)
+      if (s.upper[i] == edge_b(e)) {
+        s.upper[i] = -1;
+        return;
+      }
+    spilled_.erase(e);
+    --s.spilled;
+  }
+
+ private:
+  static constexpr int kChunkBits = 12;
+  static constexpr std::size_t kChunk = std::size_t(1) << kChunkBits;
+  struct Slots {
+    std::array<int, kInline> upper{-1, -1, -1, -1};  // the edges' upper sample ids; -1: free
+    std::array<EdgeTriangles, kInline> tris{};
+    int spilled = 0;  // edges of this lower id in spilled_
+  };
+  Slots& slots(std::size_t a) { return chunks_[a >> kChunkBits][a & (kChunk - 1)]; }
+  std::vector<std::unique_ptr<Slots[]>> chunks_;
+  tsl::robin_map<EdgeKey, EdgeTriangles, EdgeKeyHash> spilled_;
+};
+
 // A candidate surface triangle: small and restricted Delaunay (Algorithm 2).
 struct Candidate {
   Vec3 normal;           // unit, oriented out of the skin body (the skin normal at z)
@@ -251,8 +298,8 @@ struct State {
   Scaffold scaffold;
   std::array<DT::Vertex_handle, 8> far_vertices;  // the bounding cube's corners (kFarCorner)
   // The candidate triangles S_i: marked in the cells of the triangulation (facet_marked) and
-  // listed at each of their edges (an open-addressing map: one cache line a lookup).
-  tsl::robin_map<EdgeKey, EdgeTriangles, EdgeListHash> edge_triangles;
+  // listed at each of their edges.
+  EdgeLists edge_triangles;
   std::deque<EdgeKey> front;
   RubStats stats;
   int current_shell = -1;
@@ -265,9 +312,7 @@ struct State {
   std::vector<DT::Facet> scratch_boundary, scratch_internal;
   std::vector<DT::Cell_handle> scratch_cells, scratch_star, scratch_stack;
 
-  // The edge lists are the mesher's largest table after the triangulation: at robin_map's
-  // default 0.5 load a mesh of 600 k edges needs 2^21 buckets, at 0.75 it needs 2^20 (40 MB).
-  State(const SkinModel& s, const RubParameters& p) : skin(s), params(p) { edge_triangles.max_load_factor(0.75f); }
+  State(const SkinModel& s, const RubParameters& p) : skin(s), params(p) {}
 };
 
 // Either side's bit: a new cell next to a surviving one does not have the mark yet.
