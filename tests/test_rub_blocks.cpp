@@ -127,10 +127,10 @@ TEST(RubBlocks, SkinABlockLeftUnsampledIsRepaired) {
   EXPECT_GE(stats.rebuilt_blocks, stats.repaired_blocks);
 }
 
-// Past the repaired layer and its neighbours, blocks keep the triangles they took at the end of
-// their sampling; those that compute theirs again from the final samples meet them at seams,
-// and the mesh checks see every one.
-TEST(RubBlocks, RebuiltBlocksMeetBlocksThatKeptTheirTriangles) {
+// Past the reach of the repaired and wide blocks, blocks keep the triangles they took at the
+// end of their sampling; the triangles computed again from the final samples meet those, and
+// the mesh checks see every such seam.
+TEST(RubBlocks, RecomputedTrianglesMeetTheTrianglesBlocksKept) {
   RubStats stats;
   check_blocked_against_serial("actin-dimer.pqr", 1.4, 3, 27, 12.0, &stats);
   EXPECT_GE(stats.repaired_blocks, 1u);

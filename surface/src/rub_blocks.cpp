@@ -15,8 +15,8 @@
 // the last to run of those that may place a sample deciding it: at the end of its sampling that
 // block's own triangulation holds every such sample, and it takes its restricted Delaunay
 // triangles from there, with no second triangulation. Where a block took the wide reach or was
-// repaired, samples may have come after its neighbours took theirs: those blocks compute their
-// triangles again at the end, in a triangulation of the final samples near them.
+// repaired, samples may have come after its neighbours took theirs: the triangles within reach
+// of it are computed again at the end, in a triangulation of the final samples there.
 //
 // Every decision about a place depends only on the samples within 0.57 rho of it (the radius
 // bound of rub_scaffold.cpp; the gamma-ball test reaches less far), and halo - reach exceeds
@@ -299,32 +299,39 @@ std::vector<std::size_t> block_and_neighbours(const BlockLayout& layout, std::si
   return ids;
 }
 
-// Blocks whose triangles, taken at the end of their first sampling, may lack samples placed
-// since: the lower-colour neighbours of a block that took the wide reach (it may place samples
-// beyond their owner margin), and a repaired block with all its neighbours.
-std::vector<std::size_t> blocks_to_rebuild(const BlockLayout& layout, const std::vector<BlockSamples>& blocks) {
-  std::vector<char> rebuild(blocks.size(), 0);
+// Where samples may have come after a block took its triangles, for each block: the boxes,
+// grown by the wide reach and triangle_halo, of the later samplings that may reach what it owns
+// (a block's when it took the wide reach, for its lower-colour neighbours, which it may reach
+// beyond their owner margin; a repaired block's, for it and all its neighbours). A triangle
+// whose least corner lies in none keeps what its owner found.
+std::vector<std::vector<Box>> stale_regions(const BlockLayout& layout, const std::vector<BlockSamples>& blocks) {
+  std::vector<std::vector<Box>> out(blocks.size());
   for (std::size_t j = 0; j < blocks.size(); ++j) {
     const bool wide = blocks[j].stats.wide_blocks > 0, repaired = blocks[j].stats.repaired_blocks > 0;
-    if (repaired) rebuild[j] = 1;
+    if (!wide && !repaired) continue;
+    const Box reached = layout.box(j).grown(layout.wide.reach + layout.triangle_halo);
+    if (repaired) out[j].push_back(reached);
     for (const std::size_t k : layout.neighbours(j))
-      if (repaired || (wide && layout.color(k) < layout.color(j))) rebuild[k] = 1;
+      if (repaired || layout.color(k) < layout.color(j)) out[k].push_back(reached);
   }
-  std::vector<std::size_t> out;
-  for (std::size_t b = 0; b < blocks.size(); ++b)
-    if (rebuild[b]) out.push_back(b);
   return out;
 }
 
-// A block's owned triangles computed again from the final samples, in global sample numbers
-// (first[k] is block k's first sample), in a triangulation of the samples within owner_margin
-// + triangle_halo of the block: they lie in it and its neighbours (samples of other blocks are
-// more than min_width - wide reach away).
+bool in_any(const std::vector<Box>& boxes, const Vec3& x) {
+  return std::any_of(boxes.begin(), boxes.end(), [&](const Box& b) { return b.contains(x); });
+}
+
+// Block b's owned triangles with least corner in `stale`, computed again from the final
+// samples, in global sample numbers (first[k] is block k's first sample): in a triangulation
+// of the samples within triangle_halo of those and of the block's owner margin. They lie in it
+// and its neighbours (samples of other blocks are more than min_width - wide reach away).
 std::vector<std::array<int, 3>> block_triangles(const SkinModel& skin, const RubParameters& params,
-                                                const BlockLayout& layout, std::size_t b,
+                                                const BlockLayout& layout, std::size_t b, const std::vector<Box>& stale,
                                                 const std::vector<BlockSamples>& blocks,
                                                 const std::vector<std::size_t>& first, std::size_t& cells) {
   const Box seen = layout.box(b).grown(layout.owner_margin + layout.triangle_halo);
+  std::vector<Box> near_stale;
+  for (const Box& box : stale) near_stale.push_back(box.grown(layout.triangle_halo));
   State st(skin, params);
   start_triangulation(st, nullptr);
   std::vector<int> global;  // local sample id -> global
@@ -332,7 +339,7 @@ std::vector<std::array<int, 3>> block_triangles(const SkinModel& skin, const Rub
   for (const std::size_t k : block_and_neighbours(layout, b)) {
     const BlockSamples& bl = blocks[k];
     for (std::size_t i = 0; i < bl.pos.size(); ++i) {
-      if (!seen.contains(bl.pos[i])) continue;
+      if (!seen.contains(bl.pos[i]) || !in_any(near_stale, bl.pos[i])) continue;
       Samples& s = st.samples;
       const int id = static_cast<int>(s.pos.size());
       s.pos.push_back(bl.pos[i]);
@@ -347,7 +354,17 @@ std::vector<std::array<int, 3>> block_triangles(const SkinModel& skin, const Rub
   st.dt.insert(points.begin(), points.end());  // spatially sorted by CGAL; info = local id
   points = {};
   cells = st.dt.number_of_cells();
-  return owned_triangles<int>(st, layout, b, [&](int i) { return global[static_cast<std::size_t>(i)]; });
+  const std::vector<Vec3>& pos = st.samples.pos;
+  const auto owned = [&](int x, int y, int z) {
+    const Vec3& p = least_corner(pos[x], pos[y], pos[z]);
+    return in_any(stale, p) && layout.triangle_owner(p) == b;
+  };
+  std::vector<std::array<int, 3>> out;
+  for (const auto& [key, flipped] : restricted_delaunay_triangles(st, nullptr, owned)) {
+    const int x = global[key[0]], y = global[key[1]], z = global[key[2]];
+    out.push_back(flipped ? smallest_first(x, z, y) : smallest_first(x, y, z));
+  }
+  return out;
 }
 
 // Hands the pages of freed blocks back to the system. The blocks' arrays lie in malloc's heap,
@@ -632,35 +649,37 @@ MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology
   const auto t1 = Clock::now();
   std::vector<std::size_t> first(n + 1, 0);
   for (std::size_t b = 0; b < n; ++b) first[b + 1] = first[b] + blocks[b].pos.size();
-  const std::vector<std::size_t> rebuilt = blocks_to_rebuild(layout, blocks);
+  const std::vector<std::vector<Box>> stale = stale_regions(layout, blocks);
+  std::vector<std::size_t> rebuilt;
+  for (std::size_t b = 0; b < n; ++b)
+    if (!stale[b].empty()) rebuilt.push_back(b);
   std::vector<std::vector<std::array<int, 3>>> recomputed(n);
   std::vector<std::size_t> cells(n, 0);
   for_each_block(arena, rebuilt.size(), [&](std::size_t i) {
     const std::size_t b = rebuilt[i];
-    recomputed[b] = block_triangles(skin, params, layout, b, blocks, first, cells[b]);
+    recomputed[b] = block_triangles(skin, params, layout, b, stale[b], blocks, first, cells[b]);
   });
 
   MeshedSamples out;
   stats.blocks = n;
   stats.rebuilt_blocks = rebuilt.size();
-  const auto rebuilds = [&](std::size_t b) { return std::binary_search(rebuilt.begin(), rebuilt.end(), b); };
   std::size_t total = 0;
   for (std::size_t b = 0; b < n; ++b) {
     add_stats(stats, blocks[b].stats);
     stats.peak_block_cells = std::max({stats.peak_block_cells, blocks[b].cells, cells[b]});
-    total += rebuilds(b) ? recomputed[b].size() : blocks[b].triangles.size();
+    total += blocks[b].triangles.size() + recomputed[b].size();
   }
   // In block order, each block's freed as it is copied: one copy of the triangles at a time.
   // Each triangle has one owner; a seam computed twice would fail the mesh checks (an edge of
   // four triangles).
   out.triangles.reserve(total);
   for (std::size_t b = 0; b < n; ++b) {
-    if (rebuilds(b)) {
-      for (const auto& t : recomputed[b]) out.triangles.push_back(smallest_first(t[0], t[1], t[2]));
-    } else {
-      const auto global = [&](SampleRef r) { return static_cast<int>(first[ref_block(layout, b, r)] + ref_index(r)); };
-      for (const auto& t : blocks[b].triangles) out.triangles.push_back(smallest_first(global(t[0]), global(t[1]), global(t[2])));
-    }
+    const auto position = [&](SampleRef r) -> const Vec3& { return blocks[ref_block(layout, b, r)].pos[ref_index(r)]; };
+    const auto global = [&](SampleRef r) { return static_cast<int>(first[ref_block(layout, b, r)] + ref_index(r)); };
+    for (const auto& t : blocks[b].triangles)
+      if (stale[b].empty() || !in_any(stale[b], least_corner(position(t[0]), position(t[1]), position(t[2]))))
+        out.triangles.push_back(smallest_first(global(t[0]), global(t[1]), global(t[2])));
+    out.triangles.insert(out.triangles.end(), recomputed[b].begin(), recomputed[b].end());
     recomputed[b] = {};
     blocks[b].triangles = {};
     return_freed_memory();

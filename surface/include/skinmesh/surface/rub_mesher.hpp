@@ -105,7 +105,7 @@ struct RubStats {
   std::size_t halo_insertions = 0;   // neighbours' samples inserted by second-phase blocks
   std::size_t wide_blocks = 0;       // second-phase blocks that needed the wide reach
   std::size_t repaired_blocks = 0;   // block runs that sampled skin a neighbour found left unsampled
-  std::size_t rebuilt_blocks = 0;    // blocks whose triangles were computed again from the final samples
+  std::size_t rebuilt_blocks = 0;    // blocks that computed some triangles again from the final samples
   std::size_t peak_block_cells = 0;  // cells of the largest block's triangulation
 };
 
