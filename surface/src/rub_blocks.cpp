@@ -466,14 +466,17 @@ BlockLayout empty_layout(const SkinModel& skin) {
   // probe crossing of its own (a small cavity cut by a face) is left to the neighbours whole:
   // on achbp at probe 0 one reached 1.7 ball radii into its slab. A placement beyond reach in a
   // finished block, short of where the halo's cut makes front edges of its own, raises
-  // BlockOverflow. Decisions see 0.57 rho: triangle_halo covers them.
+  // BlockOverflow. Decisions see 0.57 rho, and the halo's cut spoils the triangulation up to
+  // 0.57 rho inside it: 2 rho of halo past the reach keep the two apart with a margin (at 1.6
+  // rho, blocks of 2lzt at their narrowest began to take the wide reach).
   // Narrow first (on the shared molecules at probe 1.4 no sample went 0.2 A past its slab).
-  const auto reach = [rho_max](double r) { return BlockLayout::Reach{r, r + 0.5 * rho_max, r + 2.5 * rho_max}; };
+  const auto reach = [rho_max](double r) { return BlockLayout::Reach{r, r + 0.5 * rho_max, r + 2.0 * rho_max}; };
   layout.narrow = reach(rho_max);
   layout.wide = reach(2.0 * ball_max);
-  // Decisions see 0.57 rho of a corner. A block sees its finished neighbours' samples up to
-  // its halo, beyond the owner margin plus triangle_halo: all that decide its triangles.
-  layout.triangle_halo = 1.2 * rho_max;
+  // Decisions see 0.57 rho of a corner (with a margin). A block sees its finished neighbours'
+  // samples up to its halo, beyond the owner margin plus triangle_halo: all that decide its
+  // triangles.
+  layout.triangle_halo = 0.75 * rho_max;
   layout.owner_margin = layout.narrow.reach + layout.triangle_halo;
   // Concurrent blocks of one colour place samples within reach of their boxes and decide within
   // 0.57 rho of them: the block between keeps them apart. Samples of a block that is not a
