@@ -397,3 +397,18 @@ TEST(CliOptions, SizesThatCannotFinishAreRefusedUnlessForced) {
   EXPECT_NE(err.find("tets"), std::string::npos) << err;
   EXPECT_TRUE(listing(dir).empty());
 }
+
+// Blocks cut one to three axes; other counts, and widths below what the skin needs, are refused
+// with what is allowed, before anything is written.
+TEST(CliOptions, BlockOptionsOutOfRangeAreRefused) {
+  const fs::path dir = fresh_dir("cli_blocks");
+  std::string err;
+  const std::string base = "surface " + kMolecules + "2lzt.pqr -q -o " + (dir / "s.off").string();
+  EXPECT_EQ(run_cli(base + " --block-axes 4", &err), 105) << err;
+  EXPECT_NE(err.find("--block-axes"), std::string::npos) << err;
+  EXPECT_NE(err.find("1 to 3"), std::string::npos) << err;
+  EXPECT_EQ(run_cli(base + " --block-axes 0", &err), 105) << err;
+  EXPECT_EQ(run_cli(base + " --block-width 3", &err), 105) << err;
+  EXPECT_NE(err.find("below the"), std::string::npos) << err;
+  EXPECT_TRUE(listing(dir).empty());
+}

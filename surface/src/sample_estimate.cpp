@@ -3,7 +3,11 @@
 // times 4 pi / gamma^2 (area / (gamma r)^2, the patch radius cancels).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "rub_state.hpp"
 
@@ -37,24 +41,28 @@ double estimate_samples(const SkinModel& skin, double gamma) {
   grid::HashGrid spheres(std::max(2.0 * r_max, 1e-3));
   for (std::size_t i = 0; i < n; ++i) spheres.insert(static_cast<int>(i), skin.ball_center(i));
   const std::vector<Vec3> dirs = sphere_directions();
-  double samples = 0;
-  std::vector<int> near;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 c = skin.ball_center(i);
-    near.clear();
-    spheres.visit(c, radius[i] + r_max, [&](int j) {
-      if (j != static_cast<int>(i) && (skin.ball_center(j) - c).norm() < radius[i] + radius[j]) near.push_back(j);
-      return false;
-    });
-    int exposed = 0;
-    for (const Vec3& d : dirs) {
-      const Vec3 p = c + radius[i] * d;
-      exposed += std::none_of(near.begin(), near.end(), [&](int j) {
-        return (p - skin.ball_center(j)).squaredNorm() < radius[j] * radius[j];
+  // Exposed directions per ball, in parallel; their integer sum is the same on any thread count.
+  std::vector<int> exposed(n, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::vector<int> near;
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const Vec3 c = skin.ball_center(i);
+      near.clear();
+      spheres.visit(c, radius[i] + r_max, [&](int j) {
+        if (j != static_cast<int>(i) && (skin.ball_center(j) - c).norm() < radius[i] + radius[j]) near.push_back(j);
+        return false;
       });
+      for (const Vec3& d : dirs) {
+        const Vec3 p = c + radius[i] * d;
+        exposed[i] += std::none_of(near.begin(), near.end(), [&](int j) {
+          return (p - skin.ball_center(j)).squaredNorm() < radius[j] * radius[j];
+        });
+      }
     }
-    samples += 4.0 * M_PI * exposed / kDirections / (gamma * gamma);
-  }
+  });
+  std::int64_t total = 0;
+  for (const int e : exposed) total += e;
+  const double samples = 4.0 * M_PI * static_cast<double>(total) / kDirections / (gamma * gamma);
   return samples;
 }
 
