@@ -151,9 +151,9 @@ class BlockProgress {
   std::mutex mutex_;
 };
 
-// How a block run treats its block: the first sampling (seeded, overflow raises BlockOverflow,
-// the owned triangles taken at the end), the same with the wide reach (overflow recorded), or a
-// repair (no seeds, overflow recorded, no triangles).
+// How a block run treats its block: the first sampling (seeded, narrow reach, widening at an
+// alarm, the owned triangles taken at the end) or a repair (wide reach, no seeds, alarms
+// recorded, no triangles).
 struct BlockRun {
   const BlockLayout::Reach* far;
   bool seeds = true;
@@ -170,18 +170,21 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
                           const ScaffoldPoints* scaffold, const std::vector<BlockSamples>& blocks,
                           const std::vector<std::size_t>& neighbours, const std::vector<char>& done,
                           BlockProgress& progress) {
-  const BlockLayout::Reach& far = *run.far;
   const Box own = layout.box(b);
   const bool extends = !neighbours.empty();
+  const BlockLayout::Reach* far = run.far;
   Window window;
-  window.box = own.grown(extends ? far.reach : 0.0);
-  // Beyond reach and short of the halo's last stretch (where its cut leaves front edges of its
-  // own), a placement in a finished block means it left skin unsampled deeper than reach.
-  if (extends) {
-    window.alarm = own.grown(far.alarm);
-    window.sampled = [&](const Vec3& x) { return done[layout.block_of(x)] != 0; };
-  }
-  const Box seen = own.grown(far.halo);
+  const auto set_reach = [&] {
+    window.box = own.grown(extends ? far->reach : 0.0);
+    // Beyond reach and short of the halo's last stretch (where its cut leaves front edges of
+    // its own), a placement in a finished block means it left skin unsampled deeper than reach.
+    if (extends) {
+      window.alarm = own.grown(far->alarm);
+      window.sampled = [&](const Vec3& x) { return done[layout.block_of(x)] != 0; };
+    }
+  };
+  set_reach();
+  Box seen = own.grown(far->halo);
   State st(skin, params);
   st.record_overflow = run.record_overflow;
   start_triangulation(st, scaffold, [&](const Vec3& p) { return seen.contains(p); });
@@ -193,56 +196,86 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
     progress.report();
   };
 
-  std::vector<HaloSample> halo;
-  for (const std::size_t k : neighbours) {
-    const BlockSamples& nb = blocks[k];
-    for (std::size_t i = 0; i < nb.pos.size(); ++i)
-      if (seen.contains(nb.pos[i])) halo.push_back({point(nb.pos[i]), k, static_cast<int>(i)});
-  }
-  CGAL::spatial_sort(halo.begin(), halo.end(), CGAL::Spatial_sort_traits_adapter_3<K, HaloPointMap>());
-  DT::Cell_handle hint;
-  std::vector<SampleRef> halo_ref;  // of local sample i < n_halo
-  for (const HaloSample& h : halo) {
-    const BlockSamples& nb = blocks[h.block];
-    st.current_shell = nb.shell[h.index];
-    const DT::Vertex_handle v = insert_sample(st, nb.pos[h.index], nb.cell[h.index], hint);
-    if (v == DT::Vertex_handle()) continue;
-    hint = v->cell();
-    if (run.seeds) halo_ref.push_back(sample_ref(layout, b, h.block, static_cast<std::size_t>(h.index)));
-  }
-  halo = {};
-  const std::size_t n_halo = st.samples.pos.size();
-  reported = n_halo;  // the neighbours counted them
-  st.stats.halo_insertions = n_halo;
-  advance_front(st, bound, window, report);
+  // Where each local sample comes from: a neighbour's (inserted here) or the block's own.
+  constexpr SampleRef kOwn = ~SampleRef(0);
+  std::vector<SampleRef> ref;
+  // The neighbours' samples in `outer` but not in `inner`, spatially sorted.
+  const auto insert_halo = [&](const Box& inner, const Box& outer) {
+    ref.resize(st.samples.pos.size(), kOwn);
+    std::vector<HaloSample> halo;
+    for (const std::size_t k : neighbours) {
+      const BlockSamples& nb = blocks[k];
+      for (std::size_t i = 0; i < nb.pos.size(); ++i)
+        if (outer.contains(nb.pos[i]) && !inner.contains(nb.pos[i])) halo.push_back({point(nb.pos[i]), k, static_cast<int>(i)});
+    }
+    CGAL::spatial_sort(halo.begin(), halo.end(), CGAL::Spatial_sort_traits_adapter_3<K, HaloPointMap>());
+    DT::Cell_handle hint;
+    for (const HaloSample& h : halo) {
+      const BlockSamples& nb = blocks[h.block];
+      st.current_shell = nb.shell[h.index];
+      const DT::Vertex_handle v = insert_sample(st, nb.pos[h.index], nb.cell[h.index], hint);
+      if (v == DT::Vertex_handle()) continue;
+      hint = v->cell();
+      ref.push_back(sample_ref(layout, b, h.block, static_cast<std::size_t>(h.index)));
+      ++st.stats.halo_insertions;
+    }
+    reported = st.samples.pos.size();  // the neighbours counted them
+  };
+  insert_halo(Box::empty(), seen);
+  // A placement beyond the narrow reach, in a finished block, from an edge of the block's own:
+  // the front goes on with the wide reach, with the neighbours' samples the wider halo adds.
+  const auto advance = [&] {
+    while (!advance_front(st, bound, window, report)) {
+      const Box narrow_seen = seen;
+      far = &layout.wide;
+      set_reach();
+      seen = own.grown(far->halo);
+      insert_halo(narrow_seen, seen);
+      st.record_overflow = true;
+      ++st.stats.wide_blocks;
+    }
+  };
+  advance();
 
-  // Seeds: each shell's own seed when it lies here, then the probes' crossings.
+  // Seeds: each shell's own seed when it lies here, then the probes' crossings; those in the
+  // wide window beyond the narrow one only once the block has widened.
   std::vector<ShellPoint> seeds;
+  const Box widest = own.grown(extends ? layout.wide.reach : 0.0);
   for (std::size_t i = 0; i < topology.shells.size() && run.seeds; ++i) {
     const Shell& shell = topology.shells[i];
-    if (shell.seed_cell >= 0 && window.contains(shell.seed))
+    if (shell.seed_cell >= 0 && widest.contains(shell.seed))
       seeds.push_back({shell.seed, skin.locate(shell.seed, shell.seed_cell), static_cast<int>(i)});
   }
-  const Box probed = window.box.grown(far.halo);  // probes whose crossing may lie in the window
+  const Box probed = widest.grown(layout.wide.halo);  // probes whose crossing may lie in the window
   if (run.seeds)
     for (const ShellPoint& sp : shell_points(skin, topology, probed.lo, probed.hi))
-      if (window.contains(sp.point)) seeds.push_back(sp);
-  for (const ShellPoint& sp : seeds) {
-    st.current_shell = sp.shell;
-    if (seed_triangle(st, sp.point, sp.cell)) ++st.stats.seeds;
-    advance_front(st, bound, window, report);
+      if (widest.contains(sp.point)) seeds.push_back(sp);
+  std::vector<char> seeded(seeds.size(), 0);
+  for (bool again = true; again;) {
+    again = false;
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
+      if (seeded[i] || !window.contains(seeds[i].point)) continue;
+      const bool was_wide = far == &layout.wide;
+      seeded[i] = 1;
+      st.current_shell = seeds[i].shell;
+      if (seed_triangle(st, seeds[i].point, seeds[i].cell)) ++st.stats.seeds;
+      advance();
+      again = again || (!was_wide && far == &layout.wide);
+    }
   }
   report();
+  ref.resize(st.samples.pos.size(), kOwn);
   BlockSamples out;
-  if (run.seeds)
-    out.triangles = owned_triangles<SampleRef>(st, layout, b, [&](int i) {
-      const std::size_t id = static_cast<std::size_t>(i);
-      return id < n_halo ? halo_ref[id] : sample_ref(layout, b, b, id - n_halo);
-    });
   Samples& s = st.samples;
-  out.pos.assign(s.pos.begin() + n_halo, s.pos.end());
-  out.cell.assign(s.cell.begin() + n_halo, s.cell.end());
-  out.shell.assign(s.shell.begin() + n_halo, s.shell.end());
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    if (ref[i] != kOwn) continue;
+    ref[i] = sample_ref(layout, b, b, out.pos.size());
+    out.pos.push_back(s.pos[i]);
+    out.cell.push_back(s.cell[i]);
+    out.shell.push_back(s.shell[i]);
+  }
+  if (run.seeds)
+    out.triangles = owned_triangles<SampleRef>(st, layout, b, [&](int i) { return ref[static_cast<std::size_t>(i)]; });
   st.stats.scaffold_points = st.scaffold.pos.size();
   out.stats = st.stats;
   out.cells = st.dt.number_of_cells();
@@ -251,8 +284,8 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
 }
 
 // sample_block with the scaffold, or without it when a sample came too close to a scaffold
-// point (as the serial mesher falls back). A first sampling takes the narrow reach, or the wide
-// one when the narrow one overflows; a repair (repair = true) takes the wide one at once.
+// point (as the serial mesher falls back). A first sampling takes the narrow reach (and widens
+// where it must); a repair (repair = true) takes the wide one at once.
 BlockSamples sample_block_safely(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
                                  const BlockLayout& layout, std::size_t b, const ScaffoldPoints* scaffold,
                                  const std::vector<BlockSamples>& blocks, const std::vector<std::size_t>& neighbours,
@@ -267,18 +300,10 @@ BlockSamples sample_block_safely(const SkinModel& skin, const SkinTopology& topo
       return out;
     }
   };
-  if (repair) {
-    BlockSamples out = sample({&layout.wide, false, true});
-    ++out.stats.repaired_blocks;
-    return out;
-  }
-  try {
-    return sample({&layout.narrow, true, false});
-  } catch (const BlockOverflow&) {
-    BlockSamples out = sample({&layout.wide, true, true});
-    ++out.stats.wide_blocks;
-    return out;
-  }
+  if (!repair) return sample({&layout.narrow, true, false});
+  BlockSamples out = sample({&layout.wide, false, true});
+  ++out.stats.repaired_blocks;
+  return out;
 }
 
 // The triangle a b c rotated to put its smallest vertex first: the same orientation.
@@ -465,8 +490,8 @@ BlockLayout empty_layout(const SkinModel& skin) {
   // A block's front stops within a sample spacing of its faces, but a piece of skin with no
   // probe crossing of its own (a small cavity cut by a face) is left to the neighbours whole:
   // on achbp at probe 0 one reached 1.7 ball radii into its slab. A placement beyond reach in a
-  // finished block, short of where the halo's cut makes front edges of its own, raises
-  // BlockOverflow. Decisions see 0.57 rho, and the halo's cut spoils the triangulation up to
+  // finished block, short of where the halo's cut makes front edges of its own, is an alarm: the
+  // block widens. Decisions see 0.57 rho, and the halo's cut spoils the triangulation up to
   // 0.57 rho inside it: 2 rho of halo past the reach keep the two apart with a margin (at 1.6
   // rho, blocks of 2lzt at their narrowest began to take the wide reach).
   // Narrow first (on the shared molecules at probe 1.4 no sample went 0.2 A past its slab).

@@ -164,7 +164,7 @@ bool seed_triangle(State& st, const Vec3& seed, CellId c0) {
   return true;
 }
 
-void advance_front(State& st, std::size_t bound, const Window& window, const std::function<void()>& progress) {
+bool advance_front(State& st, std::size_t bound, const Window& window, const std::function<void()>& progress) {
   while (!st.front.empty()) {
     const EdgeKey e = st.front.front();
     st.front.pop_front();
@@ -182,7 +182,10 @@ void advance_front(State& st, std::size_t bound, const Window& window, const std
       // the halo's cut the block's triangulation may see a front that the full one closes).
       const bool own_edge = window.contains(st.samples.pos[edge_a(e)]) || window.contains(st.samples.pos[edge_b(e)]);
       if (own_edge && window.alarms(v)) {
-        if (!st.record_overflow) throw BlockOverflow{};
+        if (!st.record_overflow) {
+          st.front.push_front(e);  // placed once the caller has widened the window
+          return false;
+        }
         st.overflow_points.push_back(v);
       }
       continue;  // another block's to place
@@ -198,6 +201,7 @@ void advance_front(State& st, std::size_t bound, const Window& window, const std
                                "close, which points to a degenerate skin (e.g. a pinched neck with rho near 0)");
     if (progress && st.stats.insertions % 4096 == 0) progress();
   }
+  return true;
 }
 
 }  // namespace rub

@@ -305,7 +305,7 @@ struct State {
   int current_shell = -1;
   unsigned int star_visit = 0;
   // Meshing in blocks: when set, a placement in the window's alarm zone is recorded in
-  // overflow_points (the blocks to repair hold them) instead of throwing BlockOverflow.
+  // overflow_points (the blocks to repair hold them) instead of stopping advance_front.
   bool record_overflow = false;
   std::vector<Vec3> overflow_points;
   // Scratch buffers reused by every insertion (allocation was a tenth of the run time).
@@ -385,8 +385,8 @@ struct Box {
 };
 // The region in which the front may place samples (everywhere by default). A sample it would
 // place outside that but inside the alarm box, where `sampled` holds (skin a finished block
-// should have sampled), for a front edge with a sample inside the window, throws BlockOverflow
-// (or is recorded: State::record_overflow).
+// should have sampled), for a front edge with a sample inside the window, is an alarm
+// (advance_front).
 struct Window {
   Box box;
   Box alarm = Box::empty();
@@ -397,16 +397,18 @@ struct Window {
 // A seed triangle at point seed (mixed cell c) of shell st.current_shell; false when its seed
 // lies in the union of gamma-balls already.
 bool seed_triangle(State& st, const Vec3& seed, CellId c);
-// Pops front edges and places a sample for each until the front is empty; a sample that would
-// fall outside the window is not placed. progress, when set, is called every 4096 insertions.
-void advance_front(State& st, std::size_t bound, const Window& window, const std::function<void()>& progress);
+// Pops front edges and places a sample for each until the front is empty (true); a sample that
+// would fall outside the window is not placed. A sample in the alarm zone is recorded when
+// State::record_overflow holds; otherwise its edge goes back to the front and the call returns
+// false, for the caller to widen the window. progress, when set, is called every 4096 insertions.
+bool advance_front(State& st, std::size_t bound, const Window& window, const std::function<void()>& progress);
 // rub_blocks.cpp: the sampling and the restricted Delaunay triangles computed in blocks of a
 // grid over the skin (slabs when one axis is cut), meshed concurrently; used when choose_blocks
 // finds more than one.
 struct BlockLayout {
   // How far past its box a block that has a finished neighbour may place samples, how far a
-  // placement it would make beyond that raises BlockOverflow, and how much of its neighbours it
-  // sees beyond its box: first narrow, then (after an overflow) wide.
+  // placement it would make beyond that is an alarm, and how much of its neighbours it sees
+  // beyond its box: first narrow, then (from an alarm on) wide.
   struct Reach {
     double reach = 0, alarm = 0, halo = 0;
   };
@@ -439,8 +441,7 @@ struct BlockLayout {
   // twice the margin); the odd one of two gives the highest colour, and it is unique.
   std::size_t triangle_owner(const Vec3& p) const;
 };
-// A block found skin left unsampled farther than reach from its box, in a finished block
-// (thrown unless State::record_overflow).
+// Skin left unsampled that repairs did not close (rub_blocks.cpp).
 struct BlockOverflow {};
 BlockLayout choose_blocks(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params);
 struct MeshedSamples {
