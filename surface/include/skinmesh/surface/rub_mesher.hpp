@@ -103,7 +103,7 @@ struct RubStats {
   double seconds_delaunay = 0;       // part of meshing spent in Delaunay insertion (summed over threads)
   std::size_t blocks = 1;            // slabs meshed in their own triangulations
   std::size_t halo_insertions = 0;   // neighbours' samples inserted by second-phase blocks
-  std::size_t wide_blocks = 0;       // second-phase blocks that needed the wide reach
+  std::size_t wide_blocks = 0;       // blocks that widened to the wide reach at an alarm
   std::size_t repaired_blocks = 0;   // block runs that sampled skin a neighbour found left unsampled
   std::size_t rebuilt_blocks = 0;    // blocks that computed some triangles again from the final samples
   std::size_t peak_block_cells = 0;  // cells of the largest block's triangulation
