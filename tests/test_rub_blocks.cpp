@@ -101,7 +101,9 @@ void check_blocked_against_serial(const std::string& file, double probe, int axe
   std::printf("  %zu blocks, %zu wide, %zu repaired, %zu rebuilt, %zu halo insertions\n", bs.blocks, bs.wide_blocks,
               bs.repaired_blocks, bs.rebuilt_blocks, bs.halo_insertions);
   // Triangles come from the blocks' own triangulations unless samples may have come after.
-  if (bs.wide_blocks == 0 && bs.repaired_blocks == 0) EXPECT_EQ(bs.rebuilt_blocks, 0u);
+  if (bs.wide_blocks == 0 && bs.repaired_blocks == 0) {
+    EXPECT_EQ(bs.rebuilt_blocks, 0u);
+  }
 }
 
 }  // namespace
@@ -116,13 +118,25 @@ TEST(RubBlocks, LysozymeAtTheNarrowestCubes) { check_blocked_against_serial("2lz
 // 64 shells, 63 of them voids; the narrow blocks cut many voids apart.
 TEST(RubBlocks, LysozymeProbe0EveryVoidAcrossTheSeams) { check_blocked_against_serial("2lzt.pqr", 0.0, 3, 27); }
 
+namespace {
+
+// check_blocked_against_serial on the narrowest cubes with the first layer of blocks left
+// without seeds (12 A past the first cut); the blocks' statistics.
+RubStats with_first_layer_unseeded(const std::string& file, std::size_t min_blocks) {
+  RubStats stats;
+  check_blocked_against_serial(file, 1.4, 3, min_blocks, 12.0, &stats);
+  EXPECT_GE(stats.repaired_blocks, 1u);
+  EXPECT_GE(stats.rebuilt_blocks, 1u);
+  return stats;
+}
+
+}  // namespace
+
 // Skin the first layer of blocks left unsampled is found by its neighbours, beyond their reach,
 // and sampled by running those blocks again from the front the neighbours leave: the mesh is
 // then as complete as without the cut, with no fallback to one triangulation.
 TEST(RubBlocks, SkinABlockLeftUnsampledIsRepaired) {
-  RubStats stats;
-  check_blocked_against_serial("2lzt.pqr", 1.4, 3, 8, 12.0, &stats);
-  EXPECT_GE(stats.repaired_blocks, 1u);
+  const RubStats stats = with_first_layer_unseeded("2lzt.pqr", 8);
   EXPECT_GE(stats.wide_blocks, 1u);
   EXPECT_GE(stats.rebuilt_blocks, stats.repaired_blocks);
 }
@@ -131,10 +145,7 @@ TEST(RubBlocks, SkinABlockLeftUnsampledIsRepaired) {
 // end of their sampling; the triangles computed again from the final samples meet those, and
 // the mesh checks see every such seam.
 TEST(RubBlocks, RecomputedTrianglesMeetTheTrianglesBlocksKept) {
-  RubStats stats;
-  check_blocked_against_serial("actin-dimer.pqr", 1.4, 3, 27, 12.0, &stats);
-  EXPECT_GE(stats.repaired_blocks, 1u);
-  EXPECT_GE(stats.rebuilt_blocks, 1u);
+  const RubStats stats = with_first_layer_unseeded("actin-dimer.pqr", 27);
   EXPECT_LT(stats.rebuilt_blocks, stats.blocks);
 }
 
