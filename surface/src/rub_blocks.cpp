@@ -87,13 +87,16 @@ const Vec3& least_corner(const Vec3& a, const Vec3& b, const Vec3& c) {
   return less(c, ab) ? c : ab;
 }
 
-// The restricted Delaunay triangles of st's samples that block b owns, oriented out of the
-// body, each corner as id_of(local sample id).
-template <class Id, class IdOf>
+// The restricted Delaunay triangles of st's samples that block b owns and whose least corner
+// `where` accepts, oriented out of the body, each corner as id_of(local sample id).
+template <class Id, class IdOf, class Where>
 std::vector<std::array<Id, 3>> owned_triangles(const State& st, const BlockLayout& layout, std::size_t b,
-                                               const IdOf& id_of) {
+                                               const IdOf& id_of, const Where& where) {
   const std::vector<Vec3>& pos = st.samples.pos;
-  const auto owned = [&](int x, int y, int z) { return layout.triangle_owner(least_corner(pos[x], pos[y], pos[z])) == b; };
+  const auto owned = [&](int x, int y, int z) {
+    const Vec3& p = least_corner(pos[x], pos[y], pos[z]);
+    return where(p) && layout.triangle_owner(p) == b;
+  };
   std::vector<std::array<Id, 3>> out;
   for (const auto& [key, flipped] : restricted_delaunay_triangles(st, nullptr, owned)) {
     const Id x = id_of(key[0]), y = id_of(key[1]), z = id_of(key[2]);
@@ -250,19 +253,17 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
   if (run.seeds)
     for (const ShellPoint& sp : shell_points(skin, topology, probed.lo, probed.hi))
       if (widest.contains(sp.point)) seeds.push_back(sp);
+  // The second pass takes the seeds the first left outside a window that widened after them
+  // (a block widens at most once).
   std::vector<char> seeded(seeds.size(), 0);
-  for (bool again = true; again;) {
-    again = false;
+  for (int pass = 0; pass < 2; ++pass)
     for (std::size_t i = 0; i < seeds.size(); ++i) {
       if (seeded[i] || !window.contains(seeds[i].point)) continue;
-      const bool was_wide = far == &layout.wide;
       seeded[i] = 1;
       st.current_shell = seeds[i].shell;
       if (seed_triangle(st, seeds[i].point, seeds[i].cell)) ++st.stats.seeds;
       advance();
-      again = again || (!was_wide && far == &layout.wide);
     }
-  }
   report();
   ref.resize(st.samples.pos.size(), kOwn);
   BlockSamples out;
@@ -275,7 +276,8 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
     out.shell.push_back(s.shell[i]);
   }
   if (run.seeds)
-    out.triangles = owned_triangles<SampleRef>(st, layout, b, [&](int i) { return ref[static_cast<std::size_t>(i)]; });
+    out.triangles = owned_triangles<SampleRef>(
+        st, layout, b, [&](int i) { return ref[static_cast<std::size_t>(i)]; }, [](const Vec3&) { return true; });
   st.stats.scaffold_points = st.scaffold.pos.size();
   out.stats = st.stats;
   out.cells = st.dt.number_of_cells();
@@ -347,7 +349,7 @@ bool in_any(const std::vector<Box>& boxes, const Vec3& x) {
 }
 
 // Block b's owned triangles with least corner in `stale`, computed again from the final
-// samples, in global sample numbers (first[k] is block k's first sample): in a triangulation
+// samples, oriented, in global sample numbers (first[k] is block k's first sample): in a triangulation
 // of the samples within triangle_halo of those and of the block's owner margin. They lie in it
 // and its neighbours (samples of other blocks are more than min_width - wide reach away).
 std::vector<std::array<int, 3>> block_triangles(const SkinModel& skin, const RubParameters& params,
@@ -379,17 +381,9 @@ std::vector<std::array<int, 3>> block_triangles(const SkinModel& skin, const Rub
   st.dt.insert(points.begin(), points.end());  // spatially sorted by CGAL; info = local id
   points = {};
   cells = st.dt.number_of_cells();
-  const std::vector<Vec3>& pos = st.samples.pos;
-  const auto owned = [&](int x, int y, int z) {
-    const Vec3& p = least_corner(pos[x], pos[y], pos[z]);
-    return in_any(stale, p) && layout.triangle_owner(p) == b;
-  };
-  std::vector<std::array<int, 3>> out;
-  for (const auto& [key, flipped] : restricted_delaunay_triangles(st, nullptr, owned)) {
-    const int x = global[key[0]], y = global[key[1]], z = global[key[2]];
-    out.push_back(flipped ? smallest_first(x, z, y) : smallest_first(x, y, z));
-  }
-  return out;
+  return owned_triangles<int>(
+      st, layout, b, [&](int i) { return global[static_cast<std::size_t>(i)]; },
+      [&](const Vec3& p) { return in_any(stale, p); });
 }
 
 // Hands the pages of freed blocks back to the system. The blocks' arrays lie in malloc's heap,
@@ -554,17 +548,20 @@ std::size_t BlockLayout::index(const std::array<int, 3>& c) const {
          static_cast<std::size_t>(d[0]) * (static_cast<std::size_t>(c[1]) + static_cast<std::size_t>(d[1]) * static_cast<std::size_t>(c[2]));
 }
 
+int BlockLayout::coordinate(int axis, double x) const {
+  const std::vector<double>& cut = cuts[static_cast<std::size_t>(axis)];
+  return static_cast<int>(std::upper_bound(cut.begin(), cut.end(), x) - cut.begin());
+}
+
 std::size_t BlockLayout::block_of(const Vec3& x) const {
-  std::array<int, 3> c{};
-  for (int a = 0; a < 3; ++a) c[a] = static_cast<int>(std::upper_bound(cuts[a].begin(), cuts[a].end(), x[a]) - cuts[a].begin());
-  return index(c);
+  return index({coordinate(0, x[0]), coordinate(1, x[1]), coordinate(2, x[2])});
 }
 
 std::size_t BlockLayout::triangle_owner(const Vec3& p) const {
   std::array<int, 3> c{};
   for (int a = 0; a < 3; ++a) {
     const std::vector<double>& cut = cuts[a];
-    int i = static_cast<int>(std::upper_bound(cut.begin(), cut.end(), p[a]) - cut.begin());
+    int i = coordinate(a, p[a]);
     // Block i spans [cut[i-1], cut[i]); an even i gives way to an odd neighbour within the margin.
     if (i % 2 == 0) {
       if (i > 0 && p[a] < cut[static_cast<std::size_t>(i - 1)] + owner_margin)
@@ -707,7 +704,7 @@ MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology
     for (const auto& t : blocks[b].triangles)
       if (stale[b].empty() || !in_any(stale[b], least_corner(position(t[0]), position(t[1]), position(t[2]))))
         out.triangles.push_back(smallest_first(global(t[0]), global(t[1]), global(t[2])));
-    out.triangles.insert(out.triangles.end(), recomputed[b].begin(), recomputed[b].end());
+    for (const auto& t : recomputed[b]) out.triangles.push_back(smallest_first(t[0], t[1], t[2]));
     recomputed[b] = {};
     blocks[b].triangles = {};
     return_freed_memory();

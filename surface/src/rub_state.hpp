@@ -429,6 +429,7 @@ struct BlockLayout {
   std::size_t size() const;
   std::array<int, 3> coords(std::size_t b) const;
   std::size_t index(const std::array<int, 3>& c) const;  // the block at grid coordinates c
+  int coordinate(int axis, double x) const;              // the grid coordinate of x along axis
   Box box(std::size_t b) const;
   std::size_t block_of(const Vec3& x) const;  // the block whose box holds x
   // The parity of the block's coordinates (0..7): blocks of one colour are never neighbours.
