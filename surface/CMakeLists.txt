@@ -11,6 +11,7 @@ add_library(skinmesh_surface
   src/rub_cleanup.cpp
   src/rub_scaffold.cpp
   src/rub_blocks.cpp
+  src/rub_block_jobs.cpp
   src/sample_estimate.cpp
   src/surface_quality.cpp
 )

@@ -8,7 +8,9 @@
 // The probe-0 case (64 shells, about 600,000 triangles) takes about a minute.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -16,6 +18,7 @@
 #include <vector>
 
 #include "skinmesh/grid/hash_grid.hpp"
+#include "skinmesh/surface/rub_block_jobs.hpp"
 #include "support/rub_checks.hpp"
 
 using namespace skinmesh::test;
@@ -240,4 +243,117 @@ TEST(RubBlocks, ShellPointsLieOnTheirShells) {
     ++checked;
   }
   EXPECT_GT(checked, points.size() / 14);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Block jobs (rub_block_jobs.hpp): each block's first sampling run on its own from the bytes of
+// its finished neighbours, then merged, must give the mesh of rub_mesh in one process, bit for bit.
+
+namespace {
+
+using skinmesh::surface::BlockGrid;
+using skinmesh::surface::BlockJobError;
+using skinmesh::surface::blocks_read_by;
+using skinmesh::surface::merge_block_jobs;
+using skinmesh::surface::plan_block_grid;
+using skinmesh::surface::run_block_job;
+
+// Every block's job, round by round, each given only the results it asks for.
+std::map<std::size_t, std::string> run_all_jobs(const SkinModel& skin, const SkinTopology& topo, const RubParameters& rp,
+                                                const BlockGrid& grid) {
+  std::map<std::size_t, std::string> results;
+  for (int colour = 0; colour < 8; ++colour)
+    for (const std::size_t b : grid.of_colour(colour)) {
+      const std::vector<std::size_t> reads = blocks_read_by(grid, b);
+      results[b] = run_block_job(skin, topo, rp, grid, b, [&](std::size_t k) {
+        EXPECT_TRUE(std::find(reads.begin(), reads.end(), k) != reads.end()) << "block " << b << " asked for " << k;
+        EXPECT_LT(grid.colour(k), colour);
+        return results.at(k);
+      });
+    }
+  return results;
+}
+
+void expect_jobs_give_the_mesh_of_one_process(const SkinModel& skin, const SkinTopology& topo, const RubParameters& rp) {
+  const BlockGrid grid = plan_block_grid(skin, topo, rp);
+  const RubResult one = rub_mesh(skin, topo, rp);
+  ASSERT_EQ(grid.size(), one.stats.blocks);
+  const std::map<std::size_t, std::string> results = run_all_jobs(skin, topo, rp, grid);
+  const RubResult merged = merge_block_jobs(skin, topo, rp, grid, [&](std::size_t k) { return results.at(k); });
+  EXPECT_TRUE(merged.warnings.empty()) << merged.warnings.front();
+  expect_same_mesh(one, merged, "one process and block jobs");
+  EXPECT_TRUE(one.mesh.vertex_shell == merged.mesh.vertex_shell);
+  EXPECT_EQ(std::memcmp(one.mesh.local_length_scale.data(), merged.mesh.local_length_scale.data(),
+                        one.mesh.local_length_scale.size() * sizeof(double)),
+            0);
+  EXPECT_EQ(one.stats.insertions, merged.stats.insertions);
+  EXPECT_EQ(one.stats.halo_insertions, merged.stats.halo_insertions);
+  EXPECT_EQ(one.stats.wide_blocks, merged.stats.wide_blocks);
+  EXPECT_EQ(one.stats.repaired_blocks, merged.stats.repaired_blocks);
+  EXPECT_EQ(one.stats.rebuilt_blocks, merged.stats.rebuilt_blocks);
+}
+
+}  // namespace
+
+TEST(RubBlockJobs, JobsAndMergeGiveTheMeshOfOneProcess) {
+  const Atoms atoms = load_molecule("2lzt.pqr");
+  const SkinModel skin(atoms.centers, atoms.radii, default_skin());
+  const SkinTopology topo = compute_topology(skin);
+  expect_jobs_give_the_mesh_of_one_process(skin, topo, narrowest_blocks(skin, 2));
+}
+
+// With the first layer unseeded, the merge repairs blocks and computes stale triangles again,
+// from the jobs' results, as one process does.
+TEST(RubBlockJobs, RepairsInTheMergeGiveTheMeshOfOneProcess) {
+  const Atoms atoms = load_molecule("2lzt.pqr");
+  const SkinModel skin(atoms.centers, atoms.radii, default_skin());
+  const RubParameters rp = narrowest_blocks(skin, 2);
+  const SkinTopology topo = without_first_slab_seeds(skin, compute_topology(skin), rp.block_width, 12.0);
+  const RubResult one = rub_mesh(skin, topo, rp);
+  ASSERT_GE(one.stats.repaired_blocks, 1u);
+  expect_jobs_give_the_mesh_of_one_process(skin, topo, rp);
+}
+
+// A result made for other options, of another block, truncated or not a result at all is
+// refused with what is wrong, never meshed.
+TEST(RubBlockJobs, ResultsThatDoNotFitAreRefused) {
+  const Atoms atoms = load_molecule("2lzt.pqr");
+  const SkinModel skin(atoms.centers, atoms.radii, default_skin());
+  const SkinTopology topo = compute_topology(skin);
+  const RubParameters rp = narrowest_blocks(skin, 1, 1);  // slabs: block 1 reads block 0
+  const BlockGrid grid = plan_block_grid(skin, topo, rp);
+  ASSERT_GE(grid.size(), 3u);
+  ASSERT_EQ(blocks_read_by(grid, 1), std::vector<std::size_t>({0, 2}));
+  const auto first = [&](const RubParameters& p) {
+    return run_block_job(skin, topo, p, grid, 0, [](std::size_t) -> std::string { throw std::logic_error("read"); });
+  };
+  const std::string block0 = first(rp);
+  const std::string block2 = run_block_job(skin, topo, rp, grid, 2, [](std::size_t) -> std::string { throw std::logic_error("read"); });
+  const auto expect_refused = [&](const std::string& as_block0, const std::string& what) {
+    try {
+      run_block_job(skin, topo, rp, grid, 1, [&](std::size_t k) { return k == 0 ? as_block0 : block2; });
+      ADD_FAILURE() << "accepted: " << what;
+    } catch (const BlockJobError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  RubParameters other = rp;
+  other.gamma = 0.14;
+  expect_refused(first(other), "another molecule, other mesher options or another block grid");
+  expect_refused(block2, "the result of block 2");
+  expect_refused(block0 + "x", "damaged");
+  expect_refused(block0.substr(0, block0.size() - 1), "truncated");
+  expect_refused(block0.substr(0, block0.size() / 2), "truncated");
+  expect_refused("P 1.0 2.0 3.0\n", "not a SkinMesh block result");
+  EXPECT_NO_THROW(run_block_job(skin, topo, rp, grid, 1, [&](std::size_t k) { return k == 0 ? block0 : block2; }));
+  EXPECT_THROW(run_block_job(skin, topo, rp, grid, grid.size(), [&](std::size_t) { return block0; }), std::invalid_argument);
+}
+
+// A molecule meshed in one triangulation has no blocks to plan.
+TEST(RubBlockJobs, OneBlockIsNotPlanned) {
+  const Atoms atoms = load_molecule("pept.pdb");
+  const SkinModel skin(atoms.centers, atoms.radii, default_skin());
+  RubParameters rp;
+  rp.retain_triangulation = false;
+  EXPECT_THROW(plan_block_grid(skin, compute_topology(skin), rp), std::invalid_argument);
 }

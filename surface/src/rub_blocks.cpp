@@ -43,7 +43,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include "rub_state.hpp"
+#include "rub_blocks.hpp"
 
 namespace skinmesh::surface::rub {
 
@@ -55,10 +55,7 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 // Blocks of about this many samples (estimate_samples) each, where the skin is wide enough.
 constexpr double kBlockSamples = 200000;
 
-// A sample of block b or of one of its neighbours: the neighbour's offset in the grid (0..26,
-// b itself 13) and the sample's index in that block's arrays, in 4 bytes (a triangle's corner
-// before the samples are numbered globally).
-using SampleRef = std::uint32_t;
+// SampleRef: the neighbour's slot above these bits, the index below.
 constexpr int kRefIndexBits = 27;
 
 SampleRef sample_ref(const BlockLayout& layout, std::size_t b, std::size_t from, std::size_t index) {
@@ -105,20 +102,6 @@ std::vector<std::array<Id, 3>> owned_triangles(const State& st, const BlockLayou
   return out;
 }
 
-// What one block's sampling produced: its own samples (not the neighbours' it inserted). A
-// sample's normal and local length scale are functions of its position and mixed cell, computed
-// where they are needed (add_sample computes them the same way): 32 bytes a sample, not 64.
-struct BlockSamples {
-  std::vector<Vec3> pos;
-  std::vector<CellId> cell;
-  std::vector<int> shell;
-  RubStats stats;
-  std::size_t cells = 0;  // of its triangulation at the end
-  std::vector<Vec3> overflow_points;  // placements in finished blocks beyond the wide reach
-  // The triangles it owns, from its triangulation at the end of its first sampling.
-  std::vector<std::array<SampleRef, 3>> triangles;
-};
-
 // Neighbour samples in spatial order, with where they came from.
 struct HaloSample {
   Point p;
@@ -138,7 +121,9 @@ struct HaloPointMap {
 // Serialises the caller's progress callback across the blocks' threads.
 class BlockProgress {
  public:
-  BlockProgress(const RubParameters& params, std::size_t blocks) : params_(params), blocks_(blocks) {}
+  // done of blocks are finished, with samples samples among them.
+  BlockProgress(const RubParameters& params, std::size_t blocks, std::size_t done = 0, std::size_t samples = 0)
+      : params_(params), blocks_(blocks), samples_(samples), done_(done) {}
   void samples_added(std::size_t n) { samples_ += n; }
   void report() {
     if (!params_.progress) return;
@@ -150,7 +135,7 @@ class BlockProgress {
  private:
   const RubParameters& params_;
   std::size_t blocks_;
-  std::atomic<std::size_t> samples_{0}, done_{0};
+  std::atomic<std::size_t> samples_, done_;
   std::mutex mutex_;
 };
 
@@ -643,33 +628,84 @@ BlockLayout choose_blocks(const SkinModel& skin, const SkinTopology& topology, c
   return layout;
 }
 
-MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
-                             const BlockLayout& layout, RubStats& stats) {
+BlockLayout layout_with_cuts(const SkinModel& skin, const std::array<std::vector<double>, 3>& cuts) {
+  BlockLayout layout = empty_layout(skin);
+  for (int a = 0; a < 3; ++a) {
+    const std::vector<double>& c = cuts[static_cast<std::size_t>(a)];
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (!std::isfinite(c[i])) throw std::invalid_argument("block grid: a cut that is not a finite number");
+      // (cuts a block width apart differ from it by rounding)
+      if (i > 0 && !(c[i] - c[i - 1] >= layout.min_width * (1 - 1e-9)))
+        throw std::invalid_argument("block grid: cuts along axis " + std::to_string(a) + " at " + std::to_string(c[i - 1]) +
+                                    " and " + std::to_string(c[i]) + " A, closer than the " +
+                                    std::to_string(layout.min_width) + " A this skin needs");
+    }
+  }
+  layout.cuts = cuts;
+  return layout;
+}
+
+std::vector<std::size_t> finished_neighbours(const BlockLayout& layout, std::size_t b) {
+  std::vector<std::size_t> out;
+  for (const std::size_t k : layout.neighbours(b))
+    if (layout.color(k) < layout.color(b)) out.push_back(k);
+  return out;
+}
+
+std::size_t block_with_bad_triangle(const BlockLayout& layout, const std::vector<BlockSamples>& blocks) {
+  const auto d = layout.dims();
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    const auto c = layout.coords(b);
+    for (const auto& t : blocks[b].triangles)
+      for (const SampleRef r : t) {
+        const int slot = static_cast<int>(r >> kRefIndexBits);
+        const std::array<int, 3> o{c[0] + slot % 3 - 1, c[1] + slot / 3 % 3 - 1, c[2] + slot / 9 - 1};
+        if (slot > 26 || o[0] < 0 || o[1] < 0 || o[2] < 0 || o[0] >= d[0] || o[1] >= d[1] || o[2] >= d[2] ||
+            ref_index(r) >= blocks[layout.index(o)].pos.size())
+          return b;
+      }
+  }
+  return blocks.size();
+}
+
+namespace {
+
+// Block b's first sampling with the progress of a whole run.
+BlockSamples first_sampling(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
+                            const BlockLayout& layout, std::size_t b, const ScaffoldPoints* scaffold,
+                            const std::vector<BlockSamples>& blocks, BlockProgress& progress) {
+  std::vector<char> done(layout.size(), 0);
+  for (std::size_t k = 0; k < layout.size(); ++k) done[k] = layout.color(k) < layout.color(b);
+  return sample_block_safely(skin, topology, params, layout, b, scaffold, blocks, finished_neighbours(layout, b),
+                             done, progress);
+}
+
+}  // namespace
+
+BlockSamples sample_block_first(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
+                                const BlockLayout& layout, std::size_t b, const ScaffoldPoints* scaffold,
+                                const std::vector<BlockSamples>& blocks) {
+  BlockProgress progress(params, 1);
+  BlockSamples out = first_sampling(skin, topology, params, layout, b, scaffold, blocks, progress);
+  progress.block_done();
+  progress.report();
+  return out;
+}
+
+MeshedSamples finish_blocks(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
+                            const BlockLayout& layout, std::optional<ScaffoldPoints>& scaffold,
+                            std::vector<BlockSamples>& blocks, RubStats& stats) {
   const std::size_t n = layout.size();
   tbb::task_arena arena(params.threads > 0 ? params.threads : tbb::task_arena::automatic);
   const auto t0 = Clock::now();
-  std::optional<ScaffoldPoints> scaffold;
-  if (params.scaffold) scaffold = scaffold_points(skin);
+  std::size_t sampled = 0;
+  for (const BlockSamples& bl : blocks) sampled += bl.pos.size();
+  BlockProgress progress(params, n, n, sampled);  // the repairs add samples to finished blocks
   const ScaffoldPoints* sc = scaffold ? &*scaffold : nullptr;
-  std::vector<BlockSamples> blocks(n);
-  BlockProgress progress(params, n);
-  std::vector<char> done(n, 0);
-  for (int color = 0; color < 8; ++color) {
-    const std::vector<std::size_t> ids = layout.of_color(color);
-    for_each_block(arena, ids.size(), [&](std::size_t i) {
-      const std::size_t b = ids[i];
-      std::vector<std::size_t> neighbours;
-      for (std::size_t k : layout.neighbours(b))
-        if (done[k]) neighbours.push_back(k);
-      blocks[b] = sample_block_safely(skin, topology, params, layout, b, sc, blocks, neighbours, done, progress);
-      progress.block_done();
-    });
-    for (std::size_t b : ids) done[b] = 1;
-  }
   repair_blocks(skin, topology, params, layout, sc, arena, blocks, progress);
   stats.scaffold_points = sc ? sc->points.size() : 0;
   scaffold.reset();
-  stats.seconds_meshing = seconds_since(t0);
+  stats.seconds_meshing += seconds_since(t0);
 
   const auto t1 = Clock::now();
   std::vector<std::size_t> first(n + 1, 0);
@@ -730,6 +766,28 @@ MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology
   }
   stats.seconds_cleanup = seconds_since(t1);
   return out;
+}
+
+
+MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
+                             const BlockLayout& layout, RubStats& stats) {
+  const std::size_t n = layout.size();
+  tbb::task_arena arena(params.threads > 0 ? params.threads : tbb::task_arena::automatic);
+  const auto t0 = Clock::now();
+  std::optional<ScaffoldPoints> scaffold;
+  if (params.scaffold) scaffold = scaffold_points(skin);
+  const ScaffoldPoints* sc = scaffold ? &*scaffold : nullptr;
+  std::vector<BlockSamples> blocks(n);
+  BlockProgress progress(params, n);
+  for (int color = 0; color < 8; ++color) {
+    const std::vector<std::size_t> ids = layout.of_color(color);
+    for_each_block(arena, ids.size(), [&](std::size_t i) {
+      blocks[ids[i]] = first_sampling(skin, topology, params, layout, ids[i], sc, blocks, progress);
+      progress.block_done();
+    });
+  }
+  stats.seconds_meshing = seconds_since(t0);
+  return finish_blocks(skin, topology, params, layout, scaffold, blocks, stats);
 }
 
 }  // namespace skinmesh::surface::rub

@@ -12,7 +12,7 @@
 #include <string>
 #include <utility>
 
-#include "rub_state.hpp"
+#include "rub_blocks.hpp"
 #include "skinmesh/surface/rub_limits.hpp"
 
 namespace skinmesh::surface {
@@ -317,17 +317,21 @@ void assemble_mesh(MeshedSamples& ms, const SkinTopology& topology, RubResult& r
 }  // namespace
 }  // namespace rub
 
-RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params) {
-  using namespace rub;
+namespace rub {
+
+void check_mesher_input(const SkinModel& skin, const RubParameters& params) {
   validate(params);
   if (!skin.num_balls()) throw std::invalid_argument("RUB mesher: the skin has no balls");
   check_skin_is_smooth(skin);
-  const BlockLayout layout = choose_blocks(skin, topology, params);
+}
+
+RubResult mesh_or_fall_back(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
+                            const BlockLayout& layout, const std::function<MeshedSamples(RubStats&)>& in_blocks) {
   std::string failure;  // why the blocks' mesh was not kept
   if (layout.size() > 1) {
     try {
       RubResult res;
-      MeshedSamples ms = mesh_in_blocks(skin, topology, params, layout, res.stats);
+      MeshedSamples ms = in_blocks(res.stats);
       assemble_mesh(ms, topology, res);
       if (res.warnings.empty()) return res;
       failure = "left a shell open (" + res.warnings.front() + ")";
@@ -352,6 +356,16 @@ RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const Ru
     res.warnings.insert(res.warnings.begin(), "meshing in " + std::to_string(layout.size()) + " blocks " +
                                                   failure + "; meshed again in one triangulation");
   return res;
+}
+
+}  // namespace rub
+
+RubResult rub_mesh(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params) {
+  using namespace rub;
+  check_mesher_input(skin, params);
+  const BlockLayout layout = choose_blocks(skin, topology, params);
+  return mesh_or_fall_back(skin, topology, params, layout,
+                           [&](RubStats& stats) { return mesh_in_blocks(skin, topology, params, layout, stats); });
 }
 
 }  // namespace skinmesh::surface

@@ -402,58 +402,6 @@ bool seed_triangle(State& st, const Vec3& seed, CellId c);
 // State::record_overflow holds; otherwise its edge goes back to the front and the call returns
 // false, for the caller to widen the window. progress, when set, is called every 4096 insertions.
 bool advance_front(State& st, std::size_t bound, const Window& window, const std::function<void()>& progress);
-// rub_blocks.cpp: the sampling and the restricted Delaunay triangles computed in blocks of a
-// grid over the skin (slabs when one axis is cut), meshed concurrently; used when choose_blocks
-// finds more than one.
-struct BlockLayout {
-  // How far past its box a block that has a finished neighbour may place samples, how far a
-  // placement it would make beyond that is an alarm, and how much of its neighbours it sees
-  // beyond its box: first narrow, then (from an alarm on) wide.
-  struct Reach {
-    double reach = 0, alarm = 0, halo = 0;
-  };
-  Reach narrow, wide;
-  // How far from a triangle's least vertex (lexicographically) the samples that decide it may
-  // lie: the restricted Delaunay test sees 0.57 rho of a vertex (rub_scaffold.cpp).
-  double triangle_halo = 0;
-  // A triangle belongs to the block of highest colour whose box grown by owner_margin (the
-  // narrow reach plus triangle_halo) holds its least vertex: every block that may place a
-  // sample deciding it runs no later than that one (triangle_owner).
-  double owner_margin = 0;
-  double min_width = 0;      // of a block, along each axis cut
-  // Interior cuts along x, y and z, ascending; the outer blocks are unbounded. Block (i, j, k)
-  // has number i + n_x (j + n_y k).
-  std::array<std::vector<double>, 3> cuts;
-
-  std::array<int, 3> dims() const;
-  std::size_t size() const;
-  std::array<int, 3> coords(std::size_t b) const;
-  std::size_t index(const std::array<int, 3>& c) const;  // the block at grid coordinates c
-  int coordinate(int axis, double x) const;              // the grid coordinate of x along axis
-  Box box(std::size_t b) const;
-  std::size_t block_of(const Vec3& x) const;  // the block whose box holds x
-  // The parity of the block's coordinates (0..7): blocks of one colour are never neighbours.
-  int color(std::size_t b) const;
-  std::vector<std::size_t> of_color(int color) const;  // ascending
-  // The blocks whose coordinates differ from b's by at most 1 each, b excluded, ascending.
-  std::vector<std::size_t> neighbours(std::size_t b) const;
-  // The block a triangle with least vertex p belongs to (see owner_margin). Per axis the boxes
-  // grown by owner_margin that hold p are one or two consecutive ones (blocks are wider than
-  // twice the margin); the odd one of two gives the highest colour, and it is unique.
-  std::size_t triangle_owner(const Vec3& p) const;
-};
-// Skin left unsampled that repairs did not close (rub_blocks.cpp).
-struct BlockOverflow {};
-BlockLayout choose_blocks(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params);
-struct MeshedSamples {
-  std::vector<Vec3> pos, normal;
-  std::vector<double> rho;
-  std::vector<int> shell;
-  std::vector<std::array<int, 3>> triangles;  // restricted Delaunay, oriented out of the body
-  std::vector<std::string> warnings;
-};
-MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params,
-                             const BlockLayout& layout, RubStats& stats);
 // rub_delaunay.cpp: insertion with a hint near the front edge; returns the new vertex.
 DT::Vertex_handle insert_sample(State& st, const Vec3& x, CellId cell, DT::Cell_handle hint);
 int add_sample(State& st, const Vec3& x, CellId cell);
