@@ -14,7 +14,7 @@ endif()
 # Helpers both programs use (peak memory, huge pages, the molecule input and mesher options,
 # the surface pipeline, the pieces of a partitioned output).
 add_library(skinmesh_app_common STATIC peak_memory.cpp molecule_input.cpp huge_pages.cpp mesher_options.cpp
-  size_guard.cpp surface_pipeline.cpp mesh_pieces.cpp)
+  size_guard.cpp surface_pipeline.cpp mesh_pieces.cpp block_jobs.cpp)
 target_include_directories(skinmesh_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(skinmesh_app_common
   PUBLIC skinmesh_io skinmesh_surface skinmesh_volume ${SKINMESH_CLI11} nlohmann_json::nlohmann_json

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <sstream>
 #include <string>
 #include <system_error>
 #include <utility>
@@ -17,6 +18,13 @@
 #include "skinmesh/io/surface_mesh_io.hpp"
 
 namespace skinmesh::apps {
+
+// An option value as the user would type it (1.4, 0.18), not in a report's fixed notation.
+inline std::string option_text(double value) {
+  std::ostringstream text;
+  text << value;
+  return text.str();
+}
 
 // The output folders must exist before the meshing starts: finding out at the end would throw
 // the whole run away. Outputs are written through symbolic links, so for a link the folder of

@@ -9,6 +9,7 @@
 
 namespace skinmesh::apps {
 
+
 void add_mesher_options(CLI::App& command, surface::RubParameters& params) {
   using surface::bound_text;
   const std::string max_epsilon = bound_text(surface::kMaxEpsilon);
@@ -66,10 +67,22 @@ void add_block_options(CLI::App& command, surface::RubParameters& params) {
                   "on a large assembly)")
       ->check(CLI::Range(1, 3))
       ->capture_default_str();
+  add_threads_option(command, params);
+}
+
+void add_threads_option(CLI::App& command, surface::RubParameters& params) {
   command
       .add_option("--threads", params.threads, "Threads for every parallel phase (skin model, meshing in blocks, checks); 0 = every core")
       ->check(number_check([](double v) { return v >= 0 && v <= 4096; }, "[0,4096]", "must be between 0 and 4096"))
       ->capture_default_str();
+}
+
+void check_block_width(const surface::SkinModel& model, const surface::RubParameters& params) {
+  const double min_width = surface::min_block_width(model);
+  if (params.block_width > 0 && params.block_width < min_width)
+    throw CLI::ValidationError("--block-width", "is " + option_text(params.block_width) + " A, below the " +
+                                                    option_text(std::ceil(min_width * 10) / 10) +
+                                                    " A this molecule needs (about 5 ball radii)");
 }
 
 void check_mesher_options(const surface::RubParameters& params) {

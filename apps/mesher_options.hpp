@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "skinmesh/surface/rub_mesher.hpp"
+#include "skinmesh/surface/skin_model.hpp"
 
 namespace skinmesh::apps {
 
@@ -17,6 +18,13 @@ void add_mesher_options(CLI::App& command, surface::RubParameters& params);
 // --block-width and --threads (meshing in blocks), for the commands that mesh a surface alone:
 // a volume mesh starts from one retained triangulation, which blocks do not make.
 void add_block_options(CLI::App& command, surface::RubParameters& params);
+
+// --threads alone (part of add_block_options).
+void add_threads_option(CLI::App& command, surface::RubParameters& params);
+
+// A --block-width above 0 but below what this skin needs (surface::min_block_width) as a CLI11
+// validation error; called once the model is built.
+void check_block_width(const surface::SkinModel& model, const surface::RubParameters& params);
 
 // Ranges that depend on two options (gamma's bound depends on epsilon), checked by the mesher's
 // own validate() and reported as a CLI11 validation error.

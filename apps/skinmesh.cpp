@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 
+#include "block_jobs.hpp"
 #include "cli_checks.hpp"
 #include "huge_pages.hpp"
 #include "mesh_pieces.hpp"
@@ -54,6 +55,7 @@ namespace {
 using skinmesh::apps::atom_centres;
 using skinmesh::apps::build_skin_model;
 using skinmesh::apps::check_output_folder;
+using skinmesh::apps::option_text;
 using skinmesh::apps::MoleculeInput;
 using skinmesh::apps::Progress;
 using skinmesh::surface::Vec3;
@@ -343,6 +345,9 @@ struct SurfaceOptions {
   bool force = false;  // --force: mesh even when the size estimate is above its bound (size_guard.hpp)
   bool keep_failed = false;  // --keep-failed: write a mesh that fails its checks, as NAME.failed.EXT
   int pieces = 0;  // --pieces of a .pvtp output; 0 when not given (then kDefaultPieces)
+  // `blocks merge`: the plan's folder and the plan (whose molecule and options are input and rub).
+  std::string block_dir;
+  std::optional<skinmesh::apps::BlockPlan> plan;
 };
 
 
@@ -469,8 +474,6 @@ std::function<void(std::size_t, std::size_t, std::size_t)> meshing_progress(cons
   };
 }
 
-std::string option_text(double value);
-
 // The molecule's skin model, topology and surface mesh (surface_pipeline.hpp), with the figures
 // the report quotes; a run too large for the machine is refused before the topology.
 skinmesh::surface::SurfaceMesh mesh_skin(const SurfaceOptions& options, const skinmesh::io::Molecule& molecule,
@@ -480,16 +483,19 @@ skinmesh::surface::SurfaceMesh mesh_skin(const SurfaceOptions& options, const sk
   params.progress = meshing_progress("meshing the surface", options.output.quiet);
   skinmesh::apps::SurfacePipelineHooks hooks;
   hooks.progress = &progress;
+  if (options.plan) {
+    hooks.mesh_phase = "merging the blocks of " + options.block_dir;
+    hooks.mesh = [&options](const skinmesh::surface::SkinModel& model, const skinmesh::surface::SkinTopology& topology,
+                            const skinmesh::surface::RubParameters& p) {
+      return skinmesh::apps::merge_block_results(options.block_dir, *options.plan, model, topology, p);
+    };
+  }
   hooks.check_model = [&](const skinmesh::surface::SkinModel& model) {
     skinmesh::apps::check_run_size(model, params, nullptr, options.force);
     // params is the object mesh_molecule_surface meshes with: the bound applies to this run
     // (at least 1, since 0 would mean no bound).
     if (!options.force) params.max_fallback_samples = std::max(1.0, skinmesh::apps::max_samples_in_one_triangulation(model));
-    const double min_width = skinmesh::surface::min_block_width(model);
-    if (params.block_width > 0 && params.block_width < min_width)
-      throw CLI::ValidationError("--block-width", "is " + option_text(params.block_width) + " A, below the " +
-                                                      option_text(std::ceil(min_width * 10) / 10) +
-                                                      " A this molecule needs (about 5 ball radii)");
+    skinmesh::apps::check_block_width(model, params);
   };
   skinmesh::apps::SkinSurface surface =
       skinmesh::apps::mesh_molecule_surface(molecule, options.input.skin_parameters(), params, hooks);
@@ -689,12 +695,6 @@ Json surface_json(const SurfaceReport& r) {
 
 const char* yes_no(bool value) { return value ? "yes" : "NO"; }
 
-// An option value as the user would type it (1.4, 0.18), not in the report's fixed notation.
-std::string option_text(double value) {
-  std::ostringstream text;
-  text << value;
-  return text.str();
-}
 
 std::string genus_text(const std::optional<int>& genus) { return genus ? std::to_string(*genus) : "-"; }
 
@@ -845,12 +845,11 @@ void check_surface_options(const SurfaceOptions& options) {
   skinmesh::apps::check_output_paths({{"MOLECULE", options.input.path}}, outputs);
 }
 
-void add_surface_options(CLI::App& command, SurfaceOptions& options) {
+// The options of what is done with a mesh: where it goes, its report and checks.
+void add_surface_output_options(CLI::App& command, SurfaceOptions& options) {
   command.add_option("-o,--output", options.mesh_path, "Surface mesh file; its extension picks the format")
       ->required()
       ->check(surface_mesh_extension());
-  skinmesh::apps::add_mesher_options(command, options.rub);
-  skinmesh::apps::add_block_options(command, options.rub);
   command.add_option("--pieces", options.pieces,
                      "Pieces of a .pvtp output (default " + std::to_string(skinmesh::apps::kDefaultPieces) +
                          "): slabs of equal triangle counts along the mesh's longest axis")
@@ -862,6 +861,12 @@ void add_surface_options(CLI::App& command, SurfaceOptions& options) {
                    "Mesh even when the estimated size is above what fits in memory (10 million samples)");
   command.add_flag("--keep-failed", options.keep_failed,
                    "Write a mesh that fails its checks all the same, as NAME.failed.EXT (the exit code stays 4)");
+}
+
+void add_surface_options(CLI::App& command, SurfaceOptions& options) {
+  add_surface_output_options(command, options);
+  skinmesh::apps::add_mesher_options(command, options.rub);
+  skinmesh::apps::add_block_options(command, options.rub);
 }
 
 void add_surface_command(CLI::App& app, Runner& selected) {
@@ -884,6 +889,44 @@ void add_surface_command(CLI::App& app, Runner& selected) {
   command->callback([options, &selected] {
     check_surface_options(*options);
     selected = [options] { return run_surface(*options); };
+  });
+}
+
+// ---------------------------------------------------------------------------------------------
+// skinmesh blocks plan | job | merge
+
+void add_blocks_command(CLI::App& app, Runner& selected) {
+  CLI::App* blocks = app.add_subcommand(
+      "blocks",
+      "Mesh a surface in block jobs, each a process of its own (on this machine or others sharing a folder): "
+      "`plan` chooses the blocks, `job` samples one, `merge` makes the mesh; the mesh is the one `surface` "
+      "makes with the same options and --block-width");
+  blocks->require_subcommand(1);
+  blocks->footer(
+      "Example (scripts/mesh-in-block-jobs.sh runs it with a job per core):\n"
+      "  skinmesh blocks plan 1f2n.xyzr.gz plan\n"
+      "  while read -r ids; do for k in $ids; do skinmesh blocks job plan $k; done; done < plan/rounds.txt\n"
+      "  skinmesh blocks merge plan -o 1f2n.pvtp");
+  skinmesh::apps::add_block_plan_command(*blocks, selected);
+  skinmesh::apps::add_block_job_command(*blocks, selected);
+  CLI::App* merge = blocks->add_subcommand(
+      "merge",
+      "Merge the results of every block of the plan in DIR into the surface mesh, check it and write it (as `surface` does)");
+  auto options = std::make_shared<SurfaceOptions>();
+  merge->add_option("DIR", options->block_dir, "The plan's folder, with every block's result")->required();
+  add_surface_output_options(*merge, *options);
+  skinmesh::apps::add_threads_option(*merge, options->rub);
+  add_output_options(*merge, options->output);
+  merge->callback([options, &selected] {
+    selected = [options] {
+      SurfaceOptions o = *options;
+      o.plan = skinmesh::apps::read_block_plan(o.block_dir);
+      o.input = o.plan->input;
+      o.rub = o.plan->rub;
+      o.rub.threads = options->rub.threads;
+      check_surface_options(o);
+      return run_surface(o);
+    };
   });
 }
 
@@ -944,6 +987,7 @@ int main(int argc, char** argv) {
   Runner selected;
   add_info_command(app, selected);
   add_surface_command(app, selected);
+  add_blocks_command(app, selected);
   skinmesh::apps::add_volume_command(app, selected);
   skinmesh::apps::add_compare_command(app, selected);
 

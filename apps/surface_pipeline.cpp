@@ -48,8 +48,8 @@ SkinSurface mesh_molecule_surface(const io::Molecule& molecule, const surface::S
   result.seconds.topology = topology_phase.end();
   result.peak_mb.topology = peak_memory_mb();
 
-  Phase mesh_phase(hooks.progress, "meshing the surface");
-  result.rub = surface::rub_mesh(model, result.topology, rub);
+  Phase mesh_phase(hooks.progress, hooks.mesh_phase);
+  result.rub = hooks.mesh ? hooks.mesh(model, result.topology, rub) : surface::rub_mesh(model, result.topology, rub);
   result.seconds.mesh = mesh_phase.end();
   result.peak_mb.mesh = peak_memory_mb();
   if (hooks.keep_model) result.model = std::move(built);

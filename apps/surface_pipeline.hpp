@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <functional>
 #include <optional>
+#include <string>
 
 #include "progress.hpp"
 #include "skinmesh/io/molecule.hpp"
@@ -42,6 +43,12 @@ struct SurfacePipelineHooks {
   std::function<void(const surface::SkinModel&)> check_model;
   // Keep the skin model in the result (curved volume meshes project onto it).
   bool keep_model = false;
+  // Meshes in place of rub_mesh (the block jobs' plan, job and merge, block_jobs.hpp), under
+  // the phase name mesh_phase; empty: rub_mesh.
+  std::function<surface::RubResult(const surface::SkinModel&, const surface::SkinTopology&,
+                                   const surface::RubParameters&)>
+      mesh;
+  std::string mesh_phase = "meshing the surface";
 };
 
 // Builds the skin model of the molecule's atoms (build_skin_model: no ball is an InputError),

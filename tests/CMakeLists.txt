@@ -104,6 +104,12 @@ add_test(NAME skinmesh_surface_pieces
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_surface_pieces.sh $<TARGET_FILE:skinmesh>
                  ${PROJECT_SOURCE_DIR}/examples/gly.pqr ${CMAKE_CURRENT_BINARY_DIR}/cli_surface_pieces)
 set_tests_properties(skinmesh_surface_pieces PROPERTIES TIMEOUT 120)
+# `skinmesh blocks plan | job | merge`: jobs as processes give the one-process mesh byte for
+# byte; results missing, damaged or made for another molecule are refused.
+add_test(NAME skinmesh_block_jobs
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_block_jobs.sh $<TARGET_FILE:skinmesh>
+                 ${PROJECT_SOURCE_DIR}/examples/2lzt.pqr ${CMAKE_CURRENT_BINARY_DIR}/cli_block_jobs)
+set_tests_properties(skinmesh_block_jobs PROPERTIES TIMEOUT 300)
 # Exit code 4 of `skinmesh volume` (the mesh fails its checks: not written) and --keep-failed
 # (written as NAME.failed.EXT), on a real TetGen run made to lose the surface.
 add_test(NAME skinmesh_volume_exit_codes
