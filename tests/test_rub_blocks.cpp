@@ -279,6 +279,9 @@ void expect_jobs_give_the_mesh_of_one_process(const SkinModel& skin, const SkinT
   const RubResult one = rub_mesh(skin, topo, rp);
   ASSERT_EQ(grid.size(), one.stats.blocks);
   const std::map<std::size_t, std::string> results = run_all_jobs(skin, topo, rp, grid);
+  // A job run again gives the same bytes (a result holds no times).
+  const std::size_t last = grid.of_colour(7).empty() ? 0 : grid.of_colour(7).back();
+  EXPECT_TRUE(run_block_job(skin, topo, rp, grid, last, [&](std::size_t k) { return results.at(k); }) == results.at(last));
   const RubResult merged = merge_block_jobs(skin, topo, rp, grid, [&](std::size_t k) { return results.at(k); });
   EXPECT_TRUE(merged.warnings.empty()) << merged.warnings.front();
   expect_same_mesh(one, merged, "one process and block jobs");

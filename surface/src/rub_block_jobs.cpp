@@ -51,8 +51,18 @@ class Writer {
   }
   template <class T>
   void put_array(const std::vector<T>& values) {
+    static_assert(std::is_trivially_copyable<T>::value, "plain values only");
     put<std::uint64_t>(values.size());
     if (!values.empty()) bytes_.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
+  }
+  // Points as three doubles each.
+  void put_points(const std::vector<Vec3>& points) {
+    put<std::uint64_t>(points.size());
+    for (const Vec3& p : points) {
+      put(p.x());
+      put(p.y());
+      put(p.z());
+    }
   }
   std::string take() { return std::move(bytes_); }
 
@@ -74,12 +84,23 @@ class Reader {
   }
   template <class T>
   std::vector<T> get_array() {
+    static_assert(std::is_trivially_copyable<T>::value, "plain values only");
     const std::uint64_t n = get<std::uint64_t>();
     if (n > (bytes_.size() - at_) / sizeof(T)) throw BlockJobError("block result truncated (an array runs past its end)");
     std::vector<T> values(static_cast<std::size_t>(n));
     if (n) std::memcpy(values.data(), bytes_.data() + at_, static_cast<std::size_t>(n) * sizeof(T));
     at_ += static_cast<std::size_t>(n) * sizeof(T);
     return values;
+  }
+  std::vector<Vec3> get_points() {
+    const std::uint64_t n = get<std::uint64_t>();
+    if (n > (bytes_.size() - at_) / (3 * sizeof(double))) throw BlockJobError("block result truncated (an array runs past its end)");
+    std::vector<Vec3> points(static_cast<std::size_t>(n));
+    for (Vec3& p : points) {
+      const double x = get<double>(), y = get<double>(), z = get<double>();
+      p = Vec3(x, y, z);
+    }
+    return points;
   }
   bool at_end() const { return at_ == bytes_.size(); }
 
@@ -91,7 +112,8 @@ class Reader {
   std::size_t at_ = 0;
 };
 
-// The statistics a block's result carries: what finish_blocks and the report add up.
+// The statistics a block's result carries: what finish_blocks and the report add up. Not its
+// times: the same job gives the same bytes.
 void put_stats(Writer& w, const RubStats& s) {
   w.put<std::uint64_t>(s.insertions);
   w.put<std::uint64_t>(s.rejected_points);
@@ -99,7 +121,6 @@ void put_stats(Writer& w, const RubStats& s) {
   w.put<std::uint64_t>(s.seeds);
   w.put<std::uint64_t>(s.scaffold_points);
   w.put<std::uint8_t>(s.scaffold_dropped ? 1 : 0);
-  w.put<double>(s.seconds_delaunay);
   w.put<std::uint64_t>(s.halo_insertions);
   w.put<std::uint64_t>(s.wide_blocks);
   w.put<std::uint64_t>(s.repaired_blocks);
@@ -113,7 +134,6 @@ RubStats get_stats(Reader& r) {
   s.seeds = r.get<std::uint64_t>();
   s.scaffold_points = r.get<std::uint64_t>();
   s.scaffold_dropped = r.get<std::uint8_t>() != 0;
-  s.seconds_delaunay = r.get<double>();
   s.halo_insertions = r.get<std::uint64_t>();
   s.wide_blocks = r.get<std::uint64_t>();
   s.repaired_blocks = r.get<std::uint64_t>();
@@ -126,12 +146,12 @@ std::string encode(const BlockSamples& bl, std::uint64_t fingerprint, std::size_
   w.put<std::uint64_t>(fingerprint);
   w.put<std::uint64_t>(block);
   w.put<std::uint64_t>(blocks);
-  w.put_array(bl.pos);
+  w.put_points(bl.pos);
   w.put_array(bl.cell);
   w.put_array(bl.shell);
   put_stats(w, bl.stats);
   w.put<std::uint64_t>(bl.cells);
-  w.put_array(bl.overflow_points);
+  w.put_points(bl.overflow_points);
   w.put_array(bl.triangles);
   w.put(kEndMarker);
   return w.take();
@@ -151,12 +171,12 @@ BlockSamples decode(const std::string& bytes, std::uint64_t fingerprint, std::si
     throw BlockJobError("the result of block " + std::to_string(b) + " of " + std::to_string(n) + ", where block " +
                         std::to_string(block) + " of " + std::to_string(layout.size()) + " was expected");
   BlockSamples bl;
-  bl.pos = r.get_array<Vec3>();
+  bl.pos = r.get_points();
   bl.cell = r.get_array<CellId>();
   bl.shell = r.get_array<int>();
   bl.stats = get_stats(r);
   bl.cells = r.get<std::uint64_t>();
-  bl.overflow_points = r.get_array<Vec3>();
+  bl.overflow_points = r.get_points();
   bl.triangles = r.get_array<std::array<rub::SampleRef, 3>>();
   if (r.get<std::uint64_t>() != kEndMarker || !r.at_end()) throw BlockJobError("block result damaged (no end marker where expected)");
   if (bl.cell.size() != bl.pos.size() || bl.shell.size() != bl.pos.size())
