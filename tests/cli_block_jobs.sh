@@ -1,6 +1,7 @@
 #!/bin/sh
 # `skinmesh blocks plan | job | merge`: block jobs run as separate processes, round by round,
-# give the file `skinmesh surface` writes with the same options, byte for byte; a job run before
+# and through scripts/mesh-in-block-jobs.sh, give the file `skinmesh surface` writes with the
+# same options, byte for byte; a job run before
 # the blocks it reads, a missing or damaged result, a molecule changed since the plan and a
 # molecule with no blocks to plan are refused with exit 2 (105 for the last), naming the file,
 # and nothing is written.
@@ -54,6 +55,11 @@ mv "$dir/block_1.bin" "$dir/p/block_1.bin"
 cmp -s "$dir/m.ply" "$dir/s.ply" || fail "the merged mesh differs from the one of one process"
 grep -q "\"blocks\": $blocks," "$dir/m.json" || fail "the merge's report does not give $blocks blocks"
 grep -q '"checks_passed": true' "$dir/m.json" || fail "the merged mesh does not pass its checks"
+
+# The launcher script (two jobs at a time through xargs) writes the same file.
+SKINMESH="$skinmesh" JOBS=2 bash "$(dirname "$0")/../scripts/mesh-in-block-jobs.sh" "$molecule" "$dir/l" "$dir/l.ply" \
+  --block-width $width > /dev/null 2> "$dir/launcher.err" || fail "launcher: $(cat "$dir/launcher.err")"
+cmp -s "$dir/l.ply" "$dir/s.ply" || fail "the launcher's mesh differs from the one of one process"
 
 # A molecule changed since the plan: the job refuses it, naming the plan.
 cp "$molecule" "$dir/mol.pqr"
