@@ -695,7 +695,6 @@ Json surface_json(const SurfaceReport& r) {
 
 const char* yes_no(bool value) { return value ? "yes" : "NO"; }
 
-
 std::string genus_text(const std::optional<int>& genus) { return genus ? std::to_string(*genus) : "-"; }
 
 void print_surface_input_lines(const SurfaceReport& r, std::ostream& out) {

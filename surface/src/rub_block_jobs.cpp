@@ -26,6 +26,13 @@ constexpr std::uint64_t kEndMarker = 0x4b434f4c42444e45ull;  // "ENDBLOCK"
 
 BlockLayout layout_of(const SkinModel& skin, const BlockGrid& grid) { return rub::layout_with_cuts(skin, grid.cuts); }
 
+// The grid's numbering, colours and neighbours alone (no reaches: those need the skin).
+BlockLayout numbering_of(const BlockGrid& grid) {
+  BlockLayout layout;
+  layout.cuts = grid.cuts;
+  return layout;
+}
+
 // FNV-1a over the bytes of plain values.
 class Fingerprint {
  public:
@@ -190,21 +197,11 @@ BlockSamples decode(const std::string& bytes, std::uint64_t fingerprint, std::si
 
 }  // namespace
 
-std::size_t BlockGrid::size() const {
-  return (cuts[0].size() + 1) * (cuts[1].size() + 1) * (cuts[2].size() + 1);
-}
+std::size_t BlockGrid::size() const { return numbering_of(*this).size(); }
 
-int BlockGrid::colour(std::size_t block) const {
-  BlockLayout layout;
-  layout.cuts = cuts;
-  return layout.color(block);
-}
+int BlockGrid::colour(std::size_t block) const { return numbering_of(*this).color(block); }
 
-std::vector<std::size_t> BlockGrid::of_colour(int colour) const {
-  BlockLayout layout;
-  layout.cuts = cuts;
-  return layout.of_color(colour);
-}
+std::vector<std::size_t> BlockGrid::of_colour(int colour) const { return numbering_of(*this).of_color(colour); }
 
 BlockGrid plan_block_grid(const SkinModel& skin, const SkinTopology& topology, const RubParameters& params) {
   rub::check_mesher_input(skin, params);
@@ -242,8 +239,7 @@ std::uint64_t block_job_fingerprint(const SkinModel& skin, const RubParameters& 
 }
 
 std::vector<std::size_t> blocks_read_by(const BlockGrid& grid, std::size_t block) {
-  BlockLayout layout;
-  layout.cuts = grid.cuts;
+  const BlockLayout layout = numbering_of(grid);
   if (block >= layout.size()) throw std::invalid_argument("block " + std::to_string(block) + " of a grid of " + std::to_string(layout.size()));
   return rub::finished_neighbours(layout, block);
 }

@@ -64,14 +64,17 @@ SampleRef sample_ref(const BlockLayout& layout, std::size_t b, std::size_t from,
   const int slot = (f[0] - c[0] + 1) + 3 * (f[1] - c[1] + 1) + 9 * (f[2] - c[2] + 1);
   return (static_cast<SampleRef>(slot) << kRefIndexBits) | static_cast<SampleRef>(index);
 }
-std::size_t ref_block(const BlockLayout& layout, std::size_t b, SampleRef r) {
+// The grid coordinates of the block a reference of block b's points to (outside the grid for a
+// damaged reference).
+std::array<int, 3> ref_coords(const BlockLayout& layout, std::size_t b, SampleRef r) {
   const int slot = static_cast<int>(r >> kRefIndexBits);
   auto c = layout.coords(b);
   c[0] += slot % 3 - 1;
   c[1] += slot / 3 % 3 - 1;
   c[2] += slot / 9 - 1;
-  return layout.index(c);
+  return c;
 }
+std::size_t ref_block(const BlockLayout& layout, std::size_t b, SampleRef r) { return layout.index(ref_coords(layout, b, r)); }
 std::size_t ref_index(SampleRef r) { return r & ((SampleRef(1) << kRefIndexBits) - 1); }
 
 // The lexicographically least of a triangle's corners: the point its owner is chosen by, the
@@ -655,11 +658,10 @@ std::vector<std::size_t> finished_neighbours(const BlockLayout& layout, std::siz
 std::size_t block_with_bad_triangle(const BlockLayout& layout, const std::vector<BlockSamples>& blocks) {
   const auto d = layout.dims();
   for (std::size_t b = 0; b < blocks.size(); ++b) {
-    const auto c = layout.coords(b);
     for (const auto& t : blocks[b].triangles)
       for (const SampleRef r : t) {
         const int slot = static_cast<int>(r >> kRefIndexBits);
-        const std::array<int, 3> o{c[0] + slot % 3 - 1, c[1] + slot / 3 % 3 - 1, c[2] + slot / 9 - 1};
+        const std::array<int, 3> o = ref_coords(layout, b, r);
         if (slot > 26 || o[0] < 0 || o[1] < 0 || o[2] < 0 || o[0] >= d[0] || o[1] >= d[1] || o[2] >= d[2] ||
             ref_index(r) >= blocks[layout.index(o)].pos.size())
           return b;
