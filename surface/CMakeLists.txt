@@ -2,6 +2,7 @@ add_library(skinmesh_surface
   src/skin_model.cpp
   src/skin_locate.cpp
   src/skin_intersect.cpp
+  src/alpha_complex.cpp
   src/topology.cpp
   src/rub_mesher.cpp
   src/rub_delaunay.cpp

@@ -11,6 +11,8 @@
 #include <Eigen/Dense>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+#include <tbb/parallel_sort.h>
 
 #include "skin_model_impl.hpp"
 
@@ -187,6 +189,14 @@ SkinModel::SkinModel(const std::vector<Vec3>& centers, const std::vector<double>
   if (nb == 0) throw std::invalid_argument("no balls: every atom has radius 0 and the probe is 0");
   check_extent(m.centers, m.weights, params.shrink);
 
+  // The arrays of the mixed complex, and K_0 from a triangulation of its own: both are serial
+  // passes over a regular triangulation, so the two run side by side.
+  tbb::parallel_invoke([&m] { m.build_complex(); }, [&m] { m.alpha = alpha_complex(m.centers, m.weights); });
+}
+
+void SkinModel::Impl::build_complex() {
+  Impl& m = *this;
+  const int nb = static_cast<int>(m.centers.size());
   // Regular triangulation of the weighted centres, balls tagged with their index.
   std::vector<std::pair<cgal::Weighted_point, int>> pts;
   pts.reserve(nb);
@@ -218,7 +228,7 @@ SkinModel::SkinModel(const std::vector<Vec3>& centers, const std::vector<double>
   if (rtdim == 3)
     for (auto c = rt.finite_cells_begin(); c != rt.finite_cells_end(); ++c)
       keys[3].push_back(sorted_key({c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info()}, 4));
-  for (auto& ks : keys) std::sort(ks.begin(), ks.end());
+  for (auto& ks : keys) tbb::parallel_sort(ks.begin(), ks.end());  // distinct keys: one order on any count
 
   m.dim_begin[0] = 0;
   for (int k = 0; k < 4; ++k) m.dim_begin[k + 1] = m.dim_begin[k] + static_cast<CellId>(keys[k].size());
@@ -244,19 +254,23 @@ SkinModel::SkinModel(const std::vector<Vec3>& centers, const std::vector<double>
     auto it = std::lower_bound(keys[k].begin(), keys[k].end(), key);
     return m.dim_begin[k] + static_cast<CellId>(it - keys[k].begin());
   };
-  // Faces (down) and cofaces (up, CSR) from each simplex's sub-keys.
+  // Faces (down) from each simplex's sub-keys, in parallel; cofaces (up, CSR) from those.
+  for (int k = 1; k < 4; ++k)
+    tbb::parallel_for(tbb::blocked_range<CellId>(m.dim_begin[k], m.dim_begin[k + 1], 4096),
+                      [&](const tbb::blocked_range<CellId>& r) {
+                        for (CellId c = r.begin(); c != r.end(); ++c)
+                          for (int i = 0; i <= k; ++i) {
+                            Key f{-1, -1, -1, -1};
+                            int nf = 0;
+                            for (int j = 0; j <= k; ++j)
+                              if (j != i) f[nf++] = m.verts[c][j];
+                            m.down[c][i] = k == 1 ? m.ball_cell[f[0]] : find(k - 1, f);
+                          }
+                      });
   std::vector<int> up_count(n + 1, 0);
   for (int k = 1; k < 4; ++k)
     for (CellId c = m.dim_begin[k]; c < m.dim_begin[k + 1]; ++c)
-      for (int i = 0; i <= k; ++i) {
-        Key f{-1, -1, -1, -1};
-        int nf = 0;
-        for (int j = 0; j <= k; ++j)
-          if (j != i) f[nf++] = m.verts[c][j];
-        const CellId fc = k == 1 ? m.ball_cell[f[0]] : find(k - 1, f);
-        m.down[c][i] = fc;
-        ++up_count[fc + 1];
-      }
+      for (int i = 0; i <= k; ++i) ++up_count[m.down[c][i] + 1];
   m.up_begin.assign(n + 1, 0);
   for (CellId c = 0; c < n; ++c) m.up_begin[c + 1] = m.up_begin[c] + up_count[c + 1];
   m.up_cell.resize(m.up_begin[n]);

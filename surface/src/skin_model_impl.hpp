@@ -15,6 +15,7 @@
 #include <CGAL/Triangulation_cell_base_with_info_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
+#include "alpha_complex.hpp"
 #include "skinmesh/grid/hash_grid.hpp"
 #include "skinmesh/surface/skin_model.hpp"
 
@@ -78,6 +79,8 @@ struct SkinModel::Impl {
   // Dimension of the regular triangulation (built and dropped by the constructor: its cells
   // took more memory than the mixed complex's arrays need to be walked).
   int rt_dimension = -1;
+  // K_0 of the balls, for the topology (built alongside the arrays below).
+  AlphaComplex alpha;
   // The balls that are vertices of the complex, by centre: where a walk without a hint starts.
   grid::HashGrid ball_grid;
   Vec3 ball_lo = Vec3::Zero(), ball_hi = Vec3::Zero();  // their centres' bounding box
@@ -123,6 +126,8 @@ struct SkinModel::Impl {
   FacetPlane facet_plane(CellId x, CellId y, int v) const;
   // The same for pair j (lower cell x, added ball v), from the stored parts.
   FacetPlane pair_plane(int j, CellId x, int v) const;
+  // The mixed complex's arrays (verts to down_pair) and the ball grid, from the balls.
+  void build_complex();
   void build_facets();
 
   // Locate by walking; see skin_locate.cpp. start_cell: the vertex cell of the ball nearest x

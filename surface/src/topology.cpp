@@ -6,62 +6,14 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <numeric>
-#include <set>
 
-#include <CGAL/Fixed_alpha_shape_3.h>
-#include <CGAL/Fixed_alpha_shape_cell_base_3.h>
-#include <CGAL/Fixed_alpha_shape_vertex_base_3.h>
-
+#include "alpha_complex.hpp"
 #include "skin_model_impl.hpp"
 #include "skinmesh/surface/topology.hpp"
 
 namespace skinmesh::surface {
 
 namespace {
-
-using K = cgal::K;
-using AVb = CGAL::Fixed_alpha_shape_vertex_base_3<
-    K, CGAL::Triangulation_vertex_base_with_info_3<int, K, CGAL::Regular_triangulation_vertex_base_3<K>>>;
-using ACb = CGAL::Fixed_alpha_shape_cell_base_3<
-    K, CGAL::Triangulation_cell_base_with_info_3<int, K, CGAL::Regular_triangulation_cell_base_3<K>>>;
-using ATds = CGAL::Triangulation_data_structure_3<AVb, ACb>;
-using ART = CGAL::Regular_triangulation_3<K, ATds>;
-using Alpha_shape = CGAL::Fixed_alpha_shape_3<ART>;
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-
-// Dense labels 0..n-1 for union-find roots, in order of first appearance (deterministic).
-std::vector<int> label_roots(UnionFind& uf, const std::vector<bool>& active, int& count) {
-  std::vector<int> label(uf.parent.size(), -1), root_label(uf.parent.size(), -1);
-  count = 0;
-  for (std::size_t i = 0; i < uf.parent.size(); ++i) {
-    if (!active[i]) continue;
-    const int r = uf.find(static_cast<int>(i));
-    if (root_label[r] < 0) root_label[r] = count++;
-    label[i] = root_label[r];
-  }
-  return label;
-}
-
-// A point P outside the skin body in complement component `complement`, with a ball `ball`
-// of body component `body` next to it: the segment P -> centre(ball) crosses the shell between them.
-struct ShellProbe {
-  Vec3 outside;
-  int ball;
-};
 
 // Exact K_0 membership for edges and triangles of a flat (dimension < 3) regular triangulation.
 struct FlatComplex {
@@ -172,118 +124,38 @@ bool first_crossing(const SkinModel& skin, const std::array<Vec3, 2>& box, const
   return true;
 }
 
+// The orthocentre of a tetrahedron of the regular triangulation (sorted balls): the focus of the
+// same tetrahedron of the skin model, computed exactly there when it is a sliver.
+Vec3 orthocentre(const SkinModel::Impl& m, const std::array<int, 4>& key) {
+  const auto first = m.verts.begin() + m.dim_begin[3], last = m.verts.begin() + m.dim_begin[4];
+  const auto it = std::lower_bound(first, last, key);
+  if (it != last && *it == key) return m.focus[static_cast<std::size_t>(it - m.verts.begin())];
+  std::array<cgal::Weighted_point, 4> p;
+  for (int i = 0; i < 4; ++i) {
+    const Vec3& c = m.centers[key[i]];
+    p[i] = cgal::Weighted_point(cgal::Bare_point(c.x(), c.y(), c.z()), m.weights[key[i]]);
+  }
+  const auto q = cgal::K().construct_weighted_circumcenter_3_object()(p[0], p[1], p[2], p[3]);
+  return Vec3(q.x(), q.y(), q.z());
+}
+
 }  // namespace
 
 SkinTopology compute_topology(const SkinModel& skin) {
   const auto& m = model_impl(skin);
   const int nb = static_cast<int>(m.centers.size());
   SkinTopology topo;
-  UnionFind body(nb);
-  std::vector<bool> is_vertex(nb, false);  // balls that are vertices of K_0
-
-  // (complement component, probe) lists; component 0 is the unbounded outside.
-  std::vector<ShellProbe> probes;
-  std::vector<int> probe_complement;
-  int n_complement = 1;
-  double r_max = 0.0;
-  for (double w : m.weights) r_max = std::max(r_max, std::sqrt(w));
-
-  if (m.rt_dimension == 3) {
-    std::vector<std::pair<cgal::Weighted_point, int>> pts;
-    pts.reserve(nb);
-    for (int i = 0; i < nb; ++i)
-      pts.emplace_back(cgal::Weighted_point(cgal::Bare_point(m.centers[i].x(), m.centers[i].y(), m.centers[i].z()),
-                                            m.weights[i]), i);
-    ART rt;
-    rt.insert(pts.begin(), pts.end());
-    Alpha_shape as(rt, 0.0);
-    auto in = [](auto cls) { return cls != Alpha_shape::EXTERIOR; };
-    for (auto v = as.finite_vertices_begin(); v != as.finite_vertices_end(); ++v)
-      if (in(as.classify(v))) {
-        ++topo.complex_counts[0];
-        is_vertex[v->info()] = true;
-      }
-    for (auto e = as.finite_edges_begin(); e != as.finite_edges_end(); ++e)
-      if (in(as.classify(*e))) {
-        ++topo.complex_counts[1];
-        body.unite(e->first->vertex(e->second)->info(), e->first->vertex(e->third)->info());
-      }
-    for (auto f = as.finite_facets_begin(); f != as.finite_facets_end(); ++f)
-      if (in(as.classify(*f))) ++topo.complex_counts[2];
-    int ncell = 0;
-    for (auto c = as.all_cells_begin(); c != as.all_cells_end(); ++c) c->info() = ncell++;
-    std::vector<bool> exterior(ncell, false);
-    for (auto c = as.all_cells_begin(); c != as.all_cells_end(); ++c) {
-      const bool ext = as.is_infinite(c) || !in(as.classify(c));
-      exterior[c->info()] = ext;
-      if (!ext) ++topo.complex_counts[3];
-    }
-    // Complement components: exterior cells joined through exterior facets; all infinite
-    // cells are the outside.
-    UnionFind comp(ncell);
-    int first_inf = -1;
-    for (auto c = as.all_cells_begin(); c != as.all_cells_end(); ++c) {
-      if (!exterior[c->info()]) continue;
-      if (as.is_infinite(c)) {
-        if (first_inf < 0) first_inf = c->info();
-        comp.unite(first_inf, c->info());
-      }
-      for (int i = 0; i < 4; ++i) {
-        const auto nbh = c->neighbor(i);
-        if (!exterior[nbh->info()]) continue;
-        if (as.is_infinite(c, i) || !in(as.classify(std::make_pair(c, i)))) comp.unite(c->info(), nbh->info());
-      }
-    }
-    int ncomp = 0;
-    std::vector<int> clabel = label_roots(comp, exterior, ncomp);
-    // Relabel so the outside is 0.
-    const int outside = clabel[first_inf];
-    for (int& l : clabel)
-      if (l == outside) l = 0;
-      else if (l >= 0 && l < outside) l += 1;
-    n_complement = ncomp;
-    for (auto c = as.all_cells_begin(); c != as.all_cells_end(); ++c) {
-      if (!exterior[c->info()]) continue;
-      const int cc = clabel[c->info()];
-      if (as.is_infinite(c)) {
-        const int iv = c->index(as.infinite_vertex());
-        const auto& p0 = c->vertex((iv + 1) & 3)->point().point();
-        const auto& p1 = c->vertex((iv + 2) & 3)->point().point();
-        const auto& p2 = c->vertex((iv + 3) & 3)->point().point();
-        Vec3 a(p0.x(), p0.y(), p0.z()), b(p1.x(), p1.y(), p1.z()), d(p2.x(), p2.y(), p2.z());
-        Vec3 n = (b - a).cross(d - a).normalized();
-        // Orient away from the triangulation: the infinite vertex's side.
-        const auto& q = c->neighbor(iv)->vertex(c->neighbor(iv)->index(c))->point().point();
-        if (n.dot(Vec3(q.x(), q.y(), q.z()) - a) > 0) n = -n;
-        for (int j = 1; j <= 3; ++j) {
-          const auto vh = c->vertex((iv + j) & 3);
-          const auto& pp = vh->point().point();
-          const Vec3 cv(pp.x(), pp.y(), pp.z());
-          probes.push_back({cv + (r_max + 1.0) * n, vh->info()});
-          probe_complement.push_back(cc);
-        }
-      } else {
-        // The orthocentre is the focus of the same tetrahedron of the skin model (computed
-        // exactly there when the tetrahedron is a sliver).
-        std::array<int, 4> key{c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info()};
-        std::sort(key.begin(), key.end());
-        const auto first = m.verts.begin() + m.dim_begin[3], last = m.verts.begin() + m.dim_begin[4];
-        const auto it = std::lower_bound(first, last, key);
-        Vec3 z;
-        if (it != last && *it == key) {
-          z = m.focus[it - m.verts.begin()];
-        } else {
-          const auto q = as.geom_traits().construct_weighted_circumcenter_3_object()(
-              c->vertex(0)->point(), c->vertex(1)->point(), c->vertex(2)->point(), c->vertex(3)->point());
-          z = Vec3(q.x(), q.y(), q.z());
-        }
-        for (int j = 0; j < 4; ++j) {
-          probes.push_back({z, c->vertex(j)->info()});
-          probe_complement.push_back(cc);
-        }
-      }
-    }
+  int n_body = 0, n_complement = 1;
+  std::vector<AlphaProbe> flat_probes;
+  const std::vector<AlphaProbe>* probes = &m.alpha.probes;
+  if (!m.alpha.flat) {
+    topo.complex_counts = m.alpha.counts;
+    topo.ball_component = m.alpha.ball_component;
+    n_body = m.alpha.body_components;
+    n_complement = m.alpha.complement_components;
   } else {
+    UnionFind body(nb);
+    std::vector<bool> is_vertex(nb, false);  // balls that are vertices of K_0
     const FlatComplex fc = flat_complex(m);
     for (CellId c = 0; c < m.dim_begin[4]; ++c) {
       if (!fc.in_complex[c]) continue;
@@ -292,19 +164,19 @@ SkinTopology compute_topology(const SkinModel& skin) {
       if (k == 0) is_vertex[m.verts[c][0]] = true;
       if (k == 1) body.unite(m.verts[c][0], m.verts[c][1]);
     }
+    topo.ball_component = label_roots(body, is_vertex, n_body);
     // Flat centres: a point off their plane (or line) by more than any radius is outside.
+    double r_max = 0.0;
+    for (double w : m.weights) r_max = std::max(r_max, std::sqrt(w));
     Vec3 off = Vec3::UnitZ();
     if (m.dim_begin[3] > m.dim_begin[2]) off = m.axis[m.dim_begin[2]];
     else if (m.dim_begin[2] > m.dim_begin[1]) off = m.axis[m.dim_begin[1]].unitOrthogonal();
-    for (CellId c = 0; c < m.dim_begin[1]; ++c) {
-      probes.push_back({m.centers[m.verts[c][0]] + (r_max + 1.0) * off, m.verts[c][0]});
-      probe_complement.push_back(0);
-    }
+    std::vector<RawProbe> raw;
+    for (CellId c = 0; c < m.dim_begin[1]; ++c) raw.push_back({m.centers[m.verts[c][0]] + (r_max + 1.0) * off, m.verts[c][0], 0, -1});
+    flat_probes = select_probes(raw, topo.ball_component);
+    probes = &flat_probes;
   }
-
-  int nbody = 0;
-  const std::vector<int> ball_comp = label_roots(body, is_vertex, nbody);
-  topo.b0 = nbody;
+  topo.b0 = n_body;
   topo.b2 = n_complement - 1;
   const auto& cc = topo.complex_counts;
   topo.euler_characteristic = static_cast<int>(cc[0]) - static_cast<int>(cc[1]) + static_cast<int>(cc[2]) -
@@ -313,28 +185,25 @@ SkinTopology compute_topology(const SkinModel& skin) {
 
   // One shell per adjacent (complement, body) pair; its seed is where a probe segment from the
   // complement side first meets the skin, kept when that point lies on the body component asked.
-  const auto box = probe_box(skin);
-  std::map<std::pair<int, int>, std::vector<std::size_t>> pairs;
-  std::set<std::pair<int, int>> kept;  // (ball, complement) pairs with a probe in topo.probes
-  for (std::size_t i = 0; i < probes.size(); ++i) {
-    if (!is_vertex[probes[i].ball]) continue;
-    auto& list = pairs[{probe_complement[i], ball_comp[probes[i].ball]}];
-    if (list.size() < 32) list.push_back(i);
-    if (kept.insert({probes[i].ball, probe_complement[i]}).second)
-      topo.probes.push_back({probes[i].outside, probes[i].ball, probe_complement[i]});
+  std::map<std::pair<int, int>, std::vector<SurfaceProbe>> pairs;
+  for (const AlphaProbe& p : *probes) {
+    const SurfaceProbe probe{p.tetrahedron >= 0 ? orthocentre(m, m.alpha.tetrahedra[p.tetrahedron]) : p.outside, p.ball,
+                             p.complement};
+    if (p.first_of_ball) topo.probes.push_back(probe);
+    if (p.shell_seed) pairs[{p.complement, topo.ball_component[p.ball]}].push_back(probe);
   }
-  topo.ball_component = ball_comp;
+  const auto box = probe_box(skin);
   for (const auto& [key, list] : pairs) {
     Shell sh;
     sh.complement_component = key.first;
     sh.body_component = key.second;
     sh.cavity = key.first != 0;
     // Prefer a crossing certified to lie on this body component; else the first crossing found.
-    for (std::size_t i : list) {
+    for (const SurfaceProbe& probe : list) {
       Vec3 x;
       CellId c;
-      if (!first_crossing(skin, box, probes[i].outside, probes[i].ball, x, c)) continue;
-      const bool certified = surface_point_component(skin, x, c, ball_comp) == key.second;
+      if (!first_crossing(skin, box, probe.outside, probe.ball, x, c)) continue;
+      const bool certified = surface_point_component(skin, x, c, topo.ball_component) == key.second;
       if (sh.seed_cell < 0 || certified) {
         sh.seed = x;
         sh.seed_cell = c;
