@@ -552,6 +552,20 @@ TEST(SelfIntersection, VertexNeighboursCrossing) {
   expect_self_intersection(mesh, false);
 }
 
+TEST(SelfIntersection, VertexNeighboursCrossingInAClosedStar) {
+  // The fan above closed into an umbrella around vertex 0: its last-but-one triangle's far edge
+  // runs through the first one, which shares only vertex 0 with it. Then the same umbrella
+  // flat, and lifted a little off the plane: nothing crosses.
+  s::SurfaceMesh mesh;
+  mesh.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0.2, 0.2, -1), Vec3(0.2, 0.2, 1)};
+  mesh.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 1}};
+  expect_self_intersection(mesh, true);
+  mesh.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(-1, 0, 0), Vec3(0, -1, 0)};
+  expect_self_intersection(mesh, false);
+  for (std::size_t v = 1; v < mesh.vertices.size(); ++v) mesh.vertices[v].z() = 0.1 * static_cast<double>(v);
+  expect_self_intersection(mesh, false);
+}
+
 TEST(SelfIntersection, TrianglePiercingTheSphereFarAway) {
   s::SurfaceMesh mesh;
   append(mesh, icosphere(4), 0);

@@ -607,11 +607,82 @@ struct BlockBox {
   int triangle;
 };
 
+// Whether the star of v (its triangles' other corners, in their order) is one closed umbrella
+// that projects one to one onto a coordinate plane: every triangle keeps its orientation there
+// and their angles at v add up to one turn. Then two of its triangles that share only v meet
+// nowhere else, for their images do not. Dropping a coordinate is exact, so exact 2D
+// orientations decide it; the axis (the one the star's normal points along most) is only a choice.
+bool star_projects_one_to_one(const SurfaceMesh& mesh, int v, const std::pair<int, int>* begin,
+                              const std::pair<int, int>* end) {
+  const std::ptrdiff_t k = end - begin;
+  if (k < 3) return false;
+  // One closed umbrella: following each triangle's second corner to the triangle whose first
+  // corner it is goes round all k of them.
+  std::ptrdiff_t at = 0;
+  for (std::ptrdiff_t step = 1; step <= k; ++step) {
+    std::ptrdiff_t next = -1;
+    for (std::ptrdiff_t i = 0; i < k; ++i) {
+      if (begin[i].first != begin[at].second) continue;
+      if (next >= 0) return false;
+      next = i;
+    }
+    if (next < 0 || (next == 0) != (step == k)) return false;
+    at = next;
+  }
+  const Vec3& c = mesh.vertices[v];
+  Vec3 normal = Vec3::Zero();
+  for (const auto* t = begin; t != end; ++t) normal += (mesh.vertices[t->first] - c).cross(mesh.vertices[t->second] - c);
+  int axis = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(normal[a]) > std::abs(normal[axis])) axis = a;
+  if (!(normal[axis] != 0.0)) return false;
+  const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+  const auto projected = [&](int i) { return Kernel::Point_2(mesh.vertices[i][u], mesh.vertices[i][w]); };
+  const CGAL::Sign side = normal[axis] > 0.0 ? CGAL::POSITIVE : CGAL::NEGATIVE;
+  const Kernel::Point_2 pv = projected(v), start = projected(begin->first);
+  // turn(p, q) > 0: q lies counterclockwise of p seen from v, as the star's normal sees it.
+  const auto turn = [&](const Kernel::Point_2& p, const Kernel::Point_2& q) { return CGAL::orientation(pv, p, q) * side; };
+  int covering = 0;  // triangles whose half-open angle [first, second) at v holds the first corner's direction
+  for (const auto* t = begin; t != end; ++t) {
+    const Kernel::Point_2 a = projected(t->first), b = projected(t->second);
+    if (turn(a, b) != CGAL::POSITIVE) return false;
+    if (turn(a, start) != CGAL::NEGATIVE && turn(start, b) == CGAL::POSITIVE) ++covering;
+  }
+  return covering == 1;
+}
+
+// star_projects_one_to_one for every vertex, in parallel.
+std::vector<char> stars_projecting_one_to_one(const SurfaceMesh& mesh) {
+  const Rows<std::pair<int, int>> stars = vertex_stars(mesh.triangles, mesh.vertices.size());
+  std::vector<char> one_to_one(mesh.vertices.size(), 0);
+  for_each_range(mesh.vertices.size(), 1 << 12, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t v = begin; v < end; ++v) {
+      const std::pair<int, int>* row = stars.entries.data();
+      one_to_one[v] = star_projects_one_to_one(mesh, static_cast<int>(v), row + stars.row[v], row + stars.row[v + 1]);
+    }
+  });
+  return one_to_one;
+}
+
+// Whether f and g share exactly one corner and its star projects one to one: then they do not
+// intersect.
+bool apart_in_a_flat_star(const Triangle& f, const Triangle& g, const std::vector<char>& one_to_one) {
+  int shared = -1;
+  for (int a : f)
+    for (int b : g)
+      if (a == b) {
+        if (shared >= 0) return false;
+        shared = a;
+      }
+  return shared >= 0 && one_to_one[static_cast<std::size_t>(shared)] != 0;
+}
+
 // Whether two triangles of block b intersect. Sorted by their lowest x, each box is paired
 // with those starting before it ends along x, and the pair is decided only in the block
 // holding the lowest corner of the boxes' overlap, so in exactly one block.
 bool block_intersects(const SurfaceMesh& mesh, const BlockGrid& grid, const Rows<int>& rows, std::size_t b,
-                      const std::atomic<bool>& found, std::vector<BlockBox>& boxes) {
+                      const std::vector<char>& one_to_one, const std::atomic<bool>& found,
+                      std::vector<BlockBox>& boxes) {
   boxes.clear();
   for (std::size_t k = rows.row[b]; k < rows.row[b + 1]; ++k) {
     boxes.push_back({triangle_box(mesh, mesh.triangles[rows.entries[k]]), rows.entries[k]});
@@ -624,9 +695,9 @@ bool block_intersects(const SurfaceMesh& mesh, const BlockGrid& grid, const Rows
       if (!CGAL::do_overlap(x, y)) continue;
       const std::array<double, 3> corner = {y.xmin(), std::max(x.ymin(), y.ymin()), std::max(x.zmin(), y.zmin())};
       if (grid.block(corner) != b) continue;
-      if (triangles_intersect(mesh, mesh.triangles[boxes[i].triangle], mesh.triangles[boxes[j].triangle])) {
-        return true;
-      }
+      const Triangle& f = mesh.triangles[boxes[i].triangle];
+      const Triangle& g = mesh.triangles[boxes[j].triangle];
+      if (!apart_in_a_flat_star(f, g, one_to_one) && triangles_intersect(mesh, f, g)) return true;
     }
   }
   return false;
@@ -637,11 +708,12 @@ bool block_intersects(const SurfaceMesh& mesh, const BlockGrid& grid, const Rows
 bool blocks_intersect(const SurfaceMesh& mesh) {
   const BlockGrid grid(mesh);
   const Rows<int> rows = block_rows(mesh, grid);
+  const std::vector<char> one_to_one = stars_projecting_one_to_one(mesh);
   std::atomic<bool> found{false};
   for_each_range(grid.size(), 1, [&](std::size_t begin, std::size_t end) {
     std::vector<BlockBox> boxes;
     for (std::size_t b = begin; b < end && !found.load(); ++b) {
-      if (block_intersects(mesh, grid, rows, b, found, boxes)) found = true;
+      if (block_intersects(mesh, grid, rows, b, one_to_one, found, boxes)) found = true;
     }
   });
   return found;
