@@ -1,6 +1,7 @@
 // Delaunay triangulation D_i of the samples (Section 3.4): each new sample is located from a
 // hint cell next to its front edge, the conflict region is carved out and re-filled, and the
 // candidate triangles destroyed with it are dropped before the new star is examined.
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -50,7 +51,11 @@ DT::Vertex_handle insert_sample(State& st, const Vec3& x, CellId cell, DT::Cell_
   cells.clear();
   if (st.dt.dimension() != 3) throw std::logic_error("RUB mesher: a sample inserted before the far points");
   st.dt.find_conflict_zone(p, c, boundary, cells, internal);
-  // Triangles interior to the conflict region stop being Delaunay.
+  // Triangles interior to the conflict region stop being Delaunay. CGAL lists an interior facet
+  // from whichever of its two cells lies lower in memory, so the list's order changes from run
+  // to run; the order of removal decides the front's, so they go in the order of their keys.
+  auto& dropped = st.scratch_dropped;
+  dropped.clear();
   for (const DT::Facet& f : internal) {
     if (!facet_marked(f)) continue;
     int id[3], n = 0;
@@ -61,8 +66,10 @@ DT::Vertex_handle insert_sample(State& st, const Vec3& x, CellId cell, DT::Cell_
       far |= !is_sample(info);
       id[n++] = info;
     }
-    if (!far) remove_candidate(st, tri_key(id[0], id[1], id[2]));
+    if (!far) dropped.push_back(tri_key(id[0], id[1], id[2]));
   }
+  std::sort(dropped.begin(), dropped.end());
+  for (const TriKey& key : dropped) remove_candidate(st, key);
   const DT::Vertex_handle v = st.dt.fill_conflict_zone(p, boundary, cells);
   const int sid = add_sample(st, x, cell);
   v->info() = sid;

@@ -310,6 +310,7 @@ struct State {
   std::vector<Vec3> overflow_points;
   // Scratch buffers reused by every insertion (allocation was a tenth of the run time).
   std::vector<DT::Facet> scratch_boundary, scratch_internal;
+  std::vector<TriKey> scratch_dropped;  // candidate triangles an insertion destroys
   std::vector<DT::Cell_handle> scratch_cells, scratch_star, scratch_stack;
 
   State(const SkinModel& s, const RubParameters& p) : skin(s), params(p) {}
