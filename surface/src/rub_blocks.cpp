@@ -41,6 +41,7 @@
 #include <CGAL/spatial_sort.h>
 #include <CGAL/Spatial_sort_traits_adapter_3.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_for_each.h>
 #include <tbb/task_arena.h>
 
 #include "rub_blocks.hpp"
@@ -781,13 +782,23 @@ MeshedSamples mesh_in_blocks(const SkinModel& skin, const SkinTopology& topology
   const ScaffoldPoints* sc = scaffold ? &*scaffold : nullptr;
   std::vector<BlockSamples> blocks(n);
   BlockProgress progress(params, n);
-  for (int color = 0; color < 8; ++color) {
-    const std::vector<std::size_t> ids = layout.of_color(color);
-    for_each_block(arena, ids.size(), [&](std::size_t i) {
-      blocks[ids[i]] = first_sampling(skin, topology, params, layout, ids[i], sc, blocks, progress);
-      progress.block_done();
-    });
+  // A block starts once its lower-colour neighbours, all it reads, are finished: what it reads
+  // and which blocks run beside it (never a neighbour) are those of running colour by colour,
+  // without waiting at the end of each colour for its slowest block.
+  std::vector<std::atomic<int>> waiting(n);
+  std::vector<std::size_t> ready;
+  for (std::size_t b = 0; b < n; ++b) {
+    waiting[b] = static_cast<int>(finished_neighbours(layout, b).size());
+    if (waiting[b] == 0) ready.push_back(b);
   }
+  arena.execute([&] {
+    tbb::parallel_for_each(ready.begin(), ready.end(), [&](std::size_t b, tbb::feeder<std::size_t>& feeder) {
+      blocks[b] = first_sampling(skin, topology, params, layout, b, sc, blocks, progress);
+      progress.block_done();
+      for (const std::size_t k : layout.neighbours(b))
+        if (layout.color(k) > layout.color(b) && --waiting[k] == 0) feeder.add(k);
+    });
+  });
   stats.seconds_meshing = seconds_since(t0);
   return finish_blocks(skin, topology, params, layout, scaffold, blocks, stats);
 }
