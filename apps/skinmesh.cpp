@@ -519,7 +519,7 @@ void check_mesh(const skinmesh::surface::SurfaceMesh& mesh, const SurfaceOptions
                 SurfaceReport& report, Progress& progress) {
   progress.begin("checking the mesh");
   report.quality = skinmesh::surface::surface_quality(mesh);
-  if (!options.skip_self_intersection) report.self_intersects = skinmesh::surface::self_intersects(mesh);
+  if (!options.skip_self_intersection) report.self_intersects = skinmesh::surface::self_intersects(mesh, report.quality);
   report.seconds.quality = progress.end();
   report.peak_mb_after.quality = skinmesh::apps::peak_memory_mb();
 }

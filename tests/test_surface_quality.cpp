@@ -133,6 +133,7 @@ s::SurfaceMesh icosphere(int levels) {
 // self_intersects and the Surface_mesh reference agree, and say `expected`.
 void expect_self_intersection(const s::SurfaceMesh& mesh, bool expected) {
   EXPECT_EQ(s::self_intersects(mesh), expected);
+  EXPECT_EQ(s::self_intersects(mesh, s::surface_quality(mesh)), expected);
   EXPECT_EQ(s::self_intersects_through_surface_mesh(mesh), expected);
 }
 
@@ -641,6 +642,7 @@ TEST(SelfIntersection, PerturbedSpheresMatchTheSurfaceMeshPath) {
     }
     const bool expected = s::self_intersects_through_surface_mesh(mesh);
     EXPECT_EQ(s::self_intersects(mesh), expected) << "trial " << trial;
+    EXPECT_EQ(s::self_intersects(mesh, s::surface_quality(mesh)), expected) << "trial " << trial;
     (expected ? intersecting : clean) += 1;
   }
   // Both answers occur, so the comparison means something.

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -44,19 +45,21 @@ double estimate_samples(const SkinModel& skin, double gamma) {
   // Exposed directions per ball, in parallel; their integer sum is the same on any thread count.
   std::vector<int> exposed(n, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
-    std::vector<int> near;
+    // The overlapping spheres' centres and squared radii, copied: each is tested 64 times.
+    std::vector<std::pair<Vec3, double>> near;
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const Vec3 c = skin.ball_center(i);
       near.clear();
       spheres.visit(c, radius[i] + r_max, [&](int j) {
-        if (j != static_cast<int>(i) && (skin.ball_center(j) - c).norm() < radius[i] + radius[j]) near.push_back(j);
+        if (j == static_cast<int>(i)) return false;
+        const Vec3 cj = skin.ball_center(static_cast<std::size_t>(j));
+        if ((cj - c).norm() < radius[i] + radius[j]) near.emplace_back(cj, radius[j] * radius[j]);
         return false;
       });
       for (const Vec3& d : dirs) {
         const Vec3 p = c + radius[i] * d;
-        exposed[i] += std::none_of(near.begin(), near.end(), [&](int j) {
-          return (p - skin.ball_center(j)).squaredNorm() < radius[j] * radius[j];
-        });
+        exposed[i] += std::none_of(near.begin(), near.end(),
+                                   [&](const std::pair<Vec3, double>& s) { return (p - s.first).squaredNorm() < s.second; });
       }
     }
   });

@@ -740,13 +740,31 @@ SurfaceQuality surface_quality(const SurfaceMesh& mesh) {
   return q;
 }
 
+namespace {
+
+// self_intersects after the repeated-corner test, knowing whether the triangles are an
+// oriented manifold (oriented_manifold).
+bool self_intersects_knowing(const SurfaceMesh& mesh, bool is_oriented_manifold) {
+  // Where a Surface_mesh would hold the triangles as they are, its faces share exactly the
+  // corners the triangles share by index, and the blocks decide as CGAL would.
+  if (!is_oriented_manifold) return surface_mesh_self_intersects(mesh);
+  return any_collinear_triangle(mesh) || blocks_intersect(mesh);
+}
+
+}  // namespace
+
 bool self_intersects(const SurfaceMesh& mesh) {
   check_mesh(mesh);
   if (std::any_of(mesh.triangles.begin(), mesh.triangles.end(), has_repeated_corner)) return true;
-  // Where a Surface_mesh would hold the triangles as they are, its faces share exactly the
-  // corners the triangles share by index, and the blocks decide as CGAL would.
-  if (!oriented_manifold(mesh.triangles)) return surface_mesh_self_intersects(mesh);
-  return any_collinear_triangle(mesh) || blocks_intersect(mesh);
+  return self_intersects_knowing(mesh, oriented_manifold(mesh.triangles));
+}
+
+bool self_intersects(const SurfaceMesh& mesh, const SurfaceQuality& quality) {
+  check_mesh(mesh);
+  if (std::any_of(mesh.triangles.begin(), mesh.triangles.end(), has_repeated_corner)) return true;
+  // The whole mesh's counts come from the same vertex stars oriented_manifold reads.
+  const MeshTopologyFigures& t = quality.topology;
+  return self_intersects_knowing(mesh, t.non_manifold_vertices == 0 && t.non_manifold_edges == 0 && t.misoriented_edges == 0);
 }
 
 bool self_intersects_through_surface_mesh(const SurfaceMesh& mesh) {

@@ -82,6 +82,9 @@ MeshTopologyFigures mesh_topology(const std::vector<std::array<int, 3>>& triangl
 // (no edge in three or more triangles, none misoriented, no non-manifold vertex) is tested
 // without a Surface_mesh, by spatial blocks in parallel, with the same pairwise decisions.
 bool self_intersects(const SurfaceMesh& mesh);
+// The same, given the mesh's figures from surface_quality(mesh): their manifold and orientation
+// counts spare the test working them out again.
+bool self_intersects(const SurfaceMesh& mesh, const SurfaceQuality& quality);
 
 // The same test always through a CGAL Surface_mesh: the reference self_intersects must match.
 bool self_intersects_through_surface_mesh(const SurfaceMesh& mesh);
