@@ -213,7 +213,6 @@ void SkinModel::Impl::build_complex() {
   for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end(); ++v)
     keys[0].push_back({v->info(), -1, -1, -1});
   const int rtdim = rt.dimension();
-  m.rt_dimension = rtdim;
   if (rtdim >= 1)
     for (auto e = rt.finite_edges_begin(); e != rt.finite_edges_end(); ++e)
       keys[1].push_back(sorted_key({e->first->vertex(e->second)->info(), e->first->vertex(e->third)->info(), -1, -1}, 2));

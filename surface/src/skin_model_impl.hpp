@@ -76,9 +76,6 @@ struct SkinModel::Impl {
   std::size_t dropped = 0;
   std::size_t hidden = 0;
 
-  // Dimension of the regular triangulation (built and dropped by the constructor: its cells
-  // took more memory than the mixed complex's arrays need to be walked).
-  int rt_dimension = -1;
   // K_0 of the balls, for the topology (built alongside the arrays below).
   AlphaComplex alpha;
   // The balls that are vertices of the complex, by centre: where a walk without a hint starts.
