@@ -4,6 +4,8 @@
 // cell into the balls at its corners.
 #include "alpha_complex.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <set>
 #include <utility>
@@ -36,12 +38,12 @@ constexpr int kSeedProbes = 32;
 
 }  // namespace
 
-std::vector<int> label_roots(UnionFind& uf, const std::vector<bool>& active, int& count) {
-  std::vector<int> label(uf.parent.size(), -1), root_label(uf.parent.size(), -1);
+std::vector<int> label_roots(DisjointSets& sets, const std::vector<bool>& active, int& count) {
+  std::vector<int> label(sets.size(), -1), root_label(sets.size(), -1);
   count = 0;
-  for (std::size_t i = 0; i < uf.parent.size(); ++i) {
+  for (std::size_t i = 0; i < sets.size(); ++i) {
     if (!active[i]) continue;
-    const int r = uf.find(static_cast<int>(i));
+    const std::size_t r = sets.find(i);
     if (root_label[r] < 0) root_label[r] = count++;
     label[i] = root_label[r];
   }
@@ -90,7 +92,7 @@ AlphaComplex alpha_complex(const std::vector<Vec3>& centres, const std::vector<d
   const auto in = [](auto cls) { return cls != Alpha_shape::EXTERIOR; };
 
   std::vector<bool> is_vertex(centres.size(), false);
-  UnionFind body(centres.size());
+  DisjointSets body(centres.size());
   for (auto v = as.finite_vertices_begin(); v != as.finite_vertices_end(); ++v)
     if (in(as.classify(v))) {
       ++k0.counts[0];
@@ -115,7 +117,7 @@ AlphaComplex alpha_complex(const std::vector<Vec3>& centres, const std::vector<d
 
   // Complement components: exterior cells joined through exterior facets; all infinite cells
   // are the outside, relabelled 0.
-  UnionFind comp(ncell);
+  DisjointSets comp(static_cast<std::size_t>(ncell));
   int first_inf = -1;
   for (auto c = as.all_cells_begin(); c != as.all_cells_end(); ++c) {
     if (!exterior[c->info()]) continue;

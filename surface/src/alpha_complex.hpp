@@ -4,33 +4,19 @@
 // triangulation is serial, and the two run side by side).
 #pragma once
 
-#include <algorithm>
 #include <array>
 #include <cstddef>
-#include <numeric>
 #include <vector>
+
+#include "disjoint_sets.hpp"
 
 #include "skinmesh/surface/skin_model.hpp"
 
 namespace skinmesh::surface {
 
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-
-// Dense labels 0..count-1 for the union-find roots of the active items, in order of first
-// appearance (deterministic); -1 for the others.
-std::vector<int> label_roots(UnionFind& uf, const std::vector<bool>& active, int& count);
+// Dense labels 0..count-1 for the sets of the active items, in order of their first item
+// (whichever item is a set's root); -1 for the others.
+std::vector<int> label_roots(DisjointSets& sets, const std::vector<bool>& active, int& count);
 
 // A point outside the body, in complement component `complement`, and a ball of K_0 next to
 // that component: the segment from the point to the ball's centre crosses the shell between.

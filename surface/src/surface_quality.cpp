@@ -25,6 +25,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "disjoint_sets.hpp"
+
 namespace skinmesh::surface {
 
 namespace {
@@ -43,25 +45,6 @@ void for_each_range(std::size_t n, std::size_t grain, const Body& body) {
 
 // ---------------------------------------------------------------------------------------------
 // Combinatorics
-
-// Union-find over integer ids, for connected pieces and vertex links (ids are vertex indices,
-// so int suffices and halves its memory).
-class DisjointSets {
- public:
-  explicit DisjointSets(std::size_t n = 0) { reset(n); }
-  void reset(std::size_t n) {
-    parent_.resize(n);
-    std::iota(parent_.begin(), parent_.end(), 0);
-  }
-  std::size_t find(std::size_t i) {
-    while (parent_[i] != static_cast<int>(i)) i = parent_[i] = parent_[parent_[i]];  // path halving
-    return i;
-  }
-  void unite(std::size_t a, std::size_t b) { parent_[find(a)] = static_cast<int>(find(b)); }
-
- private:
-  std::vector<int> parent_;
-};
 
 std::size_t index_bound(const std::vector<Triangle>& triangles) {
   int largest = -1;

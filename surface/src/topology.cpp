@@ -154,7 +154,7 @@ SkinTopology compute_topology(const SkinModel& skin) {
     n_body = m.alpha.body_components;
     n_complement = m.alpha.complement_components;
   } else {
-    UnionFind body(nb);
+    DisjointSets body(static_cast<std::size_t>(nb));
     std::vector<bool> is_vertex(nb, false);  // balls that are vertices of K_0
     const FlatComplex fc = flat_complex(m);
     for (CellId c = 0; c < m.dim_begin[4]; ++c) {
