@@ -1,7 +1,9 @@
 // RubDelaunay (surface/src/rub_state.hpp) splits CGAL's insertion step in two and reaches
 // CGAL's internal small-hole and large-hole fills. These tests hold it against CGAL's public
 // insertion: the same points in the same order must give the same triangulation, through both
-// fills, and the zone it reports must be the one the public find_conflicts reports.
+// fills, and the zone it reports must be the one the public find_conflicts reports. The
+// candidate triangles found all at once after a batch of insertions must be those found star by
+// star.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -12,6 +14,8 @@
 #include <gtest/gtest.h>
 
 #include "rub_state.hpp"
+#include "skinmesh/surface/rub_mesher.hpp"
+#include "skinmesh/surface/topology.hpp"
 
 namespace {
 
@@ -109,3 +113,63 @@ TEST(RubDelaunay, LargeHoleGivesCgalsTriangulation) {
 }
 
 }  // namespace
+
+namespace {
+
+namespace rub = skinmesh::surface::rub;
+using skinmesh::surface::Vec3;
+
+// The candidate triangles of st (marked facets of samples) and its front edges.
+std::pair<std::set<rub::TriKey>, std::set<rub::EdgeKey>> candidates_and_front(const rub::State& st) {
+  std::set<rub::TriKey> tris;
+  for (auto f = st.dt.finite_facets_begin(); f != st.dt.finite_facets_end(); ++f) {
+    if (!rub::facet_marked(*f)) continue;
+    int id[3], n = 0;
+    for (int i = 0; i < 4; ++i)
+      if (i != f->second) id[n++] = f->first->vertex(i)->info();
+    tris.insert(rub::tri_key(id[0], id[1], id[2]));
+  }
+  std::set<rub::EdgeKey> front;
+  for (const rub::TriKey& t : tris)
+    for (const rub::EdgeKey e : {rub::edge_key(t[0], t[1]), rub::edge_key(t[1], t[2]), rub::edge_key(t[0], t[2])})
+      if (rub::is_front_edge(st, e)) front.insert(e);
+  return {tris, front};
+}
+
+}  // namespace
+
+TEST(RubCandidates, AllAtOnceAreTheCandidatesFoundStarByStar) {
+  // A chain of five overlapping atoms; its mesh's vertices, and the first half of them (an open
+  // patch, with a front), inserted both ways.
+  std::vector<Vec3> centers;
+  for (int i = 0; i < 5; ++i) centers.emplace_back(1.5 * i, 0.3 * (i % 2), -0.2 * (i % 3));
+  const skinmesh::surface::SkinModel skin(centers, std::vector<double>(5, 1.7));
+  const auto topology = skinmesh::surface::compute_topology(skin);
+  const skinmesh::surface::RubParameters params;
+  const auto mesh = skinmesh::surface::rub_mesh(skin, topology, params).mesh;
+  ASSERT_GT(mesh.vertices.size(), 500u);
+  for (const std::size_t count : {mesh.vertices.size(), mesh.vertices.size() / 2}) {
+    rub::State star_by_star(skin, params), at_once(skin, params);
+    rub::start_triangulation(star_by_star, nullptr);
+    rub::start_triangulation(at_once, nullptr);
+    rub::DT::Cell_handle h1, h2;
+    for (std::size_t i = 0; i < count; ++i) {
+      const Vec3& x = mesh.vertices[i];
+      const auto cell = skin.locate(x);
+      star_by_star.current_shell = at_once.current_shell = mesh.vertex_shell[i];
+      h1 = rub::insert_sample(star_by_star, x, cell, h1)->cell();
+      h2 = rub::insert_sample_alone(at_once, x, cell, h2)->cell();
+    }
+    EXPECT_TRUE(candidates_and_front(at_once).first.empty());
+    rub::extract_all_candidate_triangles(at_once);
+    const auto expected = candidates_and_front(star_by_star), got = candidates_and_front(at_once);
+    EXPECT_EQ(got.first, expected.first) << count << " samples";
+    EXPECT_EQ(got.second, expected.second) << count << " samples";
+    if (count == mesh.vertices.size()) {
+      EXPECT_EQ(got.first.size(), mesh.triangles.size()) << "every sample in: the candidates are the mesh";
+      EXPECT_TRUE(got.second.empty());
+    } else {
+      EXPECT_FALSE(got.second.empty()) << "half the samples leave a front";
+    }
+  }
+}

@@ -201,16 +201,21 @@ BlockSamples sample_block(const SkinModel& skin, const SkinTopology& topology, c
         if (outer.contains(nb.pos[i]) && !inner.contains(nb.pos[i])) halo.push_back({point(nb.pos[i]), k, static_cast<int>(i)});
     }
     CGAL::spatial_sort(halo.begin(), halo.end(), CGAL::Spatial_sort_traits_adapter_3<K, HaloPointMap>());
+    // Into a triangulation of no samples yet the halo goes in alone, and its candidates are
+    // found once at the end instead of star by star (most stars' facets would not last).
+    const bool batch = st.samples.pos.empty();
     DT::Cell_handle hint;
     for (const HaloSample& h : halo) {
       const BlockSamples& nb = blocks[h.block];
       st.current_shell = nb.shell[h.index];
-      const DT::Vertex_handle v = insert_sample(st, nb.pos[h.index], nb.cell[h.index], hint);
+      const DT::Vertex_handle v = batch ? insert_sample_alone(st, nb.pos[h.index], nb.cell[h.index], hint)
+                                        : insert_sample(st, nb.pos[h.index], nb.cell[h.index], hint);
       if (v == DT::Vertex_handle()) continue;
       hint = v->cell();
       ref.push_back(sample_ref(layout, b, h.block, static_cast<std::size_t>(h.index)));
       ++st.stats.halo_insertions;
     }
+    if (batch) extract_all_candidate_triangles(st);
     reported = st.samples.pos.size();  // the neighbours counted them
   };
   insert_halo(Box::empty(), seen);

@@ -37,26 +37,43 @@ int add_sample(State& st, const Vec3& x, CellId cell) {
   return id;
 }
 
-DT::Vertex_handle insert_sample(State& st, const Vec3& x, CellId cell, DT::Cell_handle hint) {
-  const Point p = point(x);
+namespace {
+
+// Locates x and finds its conflict zone in D_i (left in st's scratch buffers); false when x is a
+// vertex already.
+bool find_conflict_zone(State& st, const Point& p, DT::Cell_handle hint) {
   DT::Locate_type lt;
   int li, lj;
   const DT::Cell_handle c = st.dt.locate(p, lt, li, lj, hint);
-  if (lt == DT::VERTEX) return DT::Vertex_handle();
-  auto& boundary = st.scratch_boundary;
-  auto& internal = st.scratch_internal;
-  auto& cells = st.scratch_cells;
-  boundary.clear();
-  internal.clear();
-  cells.clear();
+  if (lt == DT::VERTEX) return false;
+  st.scratch_boundary.clear();
+  st.scratch_internal.clear();
+  st.scratch_cells.clear();
   if (st.dt.dimension() != 3) throw std::logic_error("RUB mesher: a sample inserted before the far points");
-  st.dt.find_conflict_zone(p, c, boundary, cells, internal);
+  st.dt.find_conflict_zone(p, c, st.scratch_boundary, st.scratch_cells, st.scratch_internal);
+  return true;
+}
+
+// Replaces the zone just found by the star of the new sample x.
+DT::Vertex_handle fill_conflict_zone(State& st, const Point& p, const Vec3& x, CellId cell) {
+  const DT::Vertex_handle v = st.dt.fill_conflict_zone(p, st.scratch_boundary, st.scratch_cells);
+  const int sid = add_sample(st, x, cell);
+  v->info() = sid;
+  st.samples.vertex[sid] = v;
+  return v;
+}
+
+}  // namespace
+
+DT::Vertex_handle insert_sample(State& st, const Vec3& x, CellId cell, DT::Cell_handle hint) {
+  const Point p = point(x);
+  if (!find_conflict_zone(st, p, hint)) return DT::Vertex_handle();
   // Triangles interior to the conflict region stop being Delaunay. CGAL lists an interior facet
   // from whichever of its two cells lies lower in memory, so the list's order changes from run
   // to run; the order of removal decides the front's, so they go in the order of their keys.
   auto& dropped = st.scratch_dropped;
   dropped.clear();
-  for (const DT::Facet& f : internal) {
+  for (const DT::Facet& f : st.scratch_internal) {
     if (!facet_marked(f)) continue;
     int id[3], n = 0;
     bool far = false;
@@ -70,12 +87,15 @@ DT::Vertex_handle insert_sample(State& st, const Vec3& x, CellId cell, DT::Cell_
   }
   std::sort(dropped.begin(), dropped.end());
   for (const TriKey& key : dropped) remove_candidate(st, key);
-  const DT::Vertex_handle v = st.dt.fill_conflict_zone(p, boundary, cells);
-  const int sid = add_sample(st, x, cell);
-  v->info() = sid;
-  st.samples.vertex[sid] = v;
+  const DT::Vertex_handle v = fill_conflict_zone(st, p, x, cell);
   extract_candidate_triangles(st, v);
   return v;
+}
+
+DT::Vertex_handle insert_sample_alone(State& st, const Vec3& x, CellId cell, DT::Cell_handle hint) {
+  const Point p = point(x);
+  if (!find_conflict_zone(st, p, hint)) return DT::Vertex_handle();
+  return fill_conflict_zone(st, p, x, cell);
 }
 
 }  // namespace skinmesh::surface::rub

@@ -334,6 +334,10 @@ inline void mark_facet(const DT::Facet& f, bool on) {
 // Operations of the algorithm, one source file each.
 // rub_candidates.cpp: Algorithm 2 on the star of a new sample; removal of destroyed triangles.
 void extract_candidate_triangles(State& st, DT::Vertex_handle v);
+// Algorithm 2 on every facet of D_i at once, for a triangulation with no candidates yet: the
+// small restricted facets become candidates, added (and their front edges queued) in the order
+// of their keys. The same set as extracting star by star, with each facet tested once.
+void extract_all_candidate_triangles(State& st);
 // The restricted Delaunay test of a sample facet: circumradius below epsilon/(1-epsilon) rho_abc
 // and its Voronoi edge meets the skin within reach_factor * rho_abc of the circumcentre
 // (candidates: epsilon^2/2; the clean-up's wider window: epsilon). out gets the crossing nearest
@@ -403,8 +407,12 @@ bool seed_triangle(State& st, const Vec3& seed, CellId c);
 // State::record_overflow holds; otherwise its edge goes back to the front and the call returns
 // false, for the caller to widen the window. progress, when set, is called every 4096 insertions.
 bool advance_front(State& st, std::size_t bound, const Window& window, const std::function<void()>& progress);
-// rub_delaunay.cpp: insertion with a hint near the front edge; returns the new vertex.
+// rub_delaunay.cpp: insertion with a hint near the front edge; returns the new vertex (null
+// when x is a vertex already).
 DT::Vertex_handle insert_sample(State& st, const Vec3& x, CellId cell, DT::Cell_handle hint);
+// The same without Algorithm 2, into a triangulation with no candidate triangles: for a batch of
+// samples whose candidates extract_all_candidate_triangles then finds once.
+DT::Vertex_handle insert_sample_alone(State& st, const Vec3& x, CellId cell, DT::Cell_handle hint);
 int add_sample(State& st, const Vec3& x, CellId cell);
 
 }  // namespace skinmesh::surface::rub
