@@ -501,6 +501,39 @@ TEST(RubMesherScaffold, WithoutScaffoldTheMeshPassesEveryCheck) {
   }
 }
 
+// The solvent scaffold is every point of the lattice (spacing: the largest sphere-patch radius
+// r, from the balls' box less 1.7 r) between 0.7 r and 1.7 r outside every skin ball: a brute
+// force over the whole box finds the same points.
+TEST(RubMesherScaffold, SolventPointsAreTheWholeLatticeBand) {
+  const Atoms atoms = load_molecule("2lzt.pqr");
+  const Meshed m = mesh_atoms(atoms, default_skin());
+  const SkinModel& skin = m.skin;
+  ASSERT_FALSE(m.result.stats.scaffold_dropped);
+  double r = 0;
+  for (std::size_t b = 0; b < skin.num_balls(); ++b) r = std::max(r, std::sqrt(0.5) * skin.ball_radius(b));
+  const double near = 0.7 * r, far = near + r;
+  const auto box = skin.bounding_box();
+  const Vec3 lo = box[0] - Vec3::Constant(far);
+  const auto gap = [&](const Vec3& q) {
+    double g = HUGE_VAL;
+    for (std::size_t b = 0; b < skin.num_balls(); ++b) g = std::min(g, (skin.ball_center(b) - q).norm() - skin.ball_radius(b));
+    return g;
+  };
+  std::set<std::array<double, 3>> expected, got;
+  const Vec3 count = ((box[1] + Vec3::Constant(far) - lo) / r).array().floor();
+  for (int i = 0; i <= static_cast<int>(count.x()); ++i)
+    for (int j = 0; j <= static_cast<int>(count.y()); ++j)
+      for (int k = 0; k <= static_cast<int>(count.z()); ++k) {
+        const Vec3 q = lo + r * Vec3(i, j, k);
+        const double g = gap(q);
+        if (g >= near && g <= far) expected.insert({q.x(), q.y(), q.z()});
+      }
+  for (const Vec3& q : m.result.delaunay.scaffold_points)
+    if (gap(q) > 0) got.insert({q.x(), q.y(), q.z()});
+  EXPECT_GT(expected.size(), 500u);
+  EXPECT_EQ(got, expected);
+}
+
 // The retained triangulation is Delaunay over samples, scaffold and far points (every circumsphere
 // empty of all of them), positively oriented, tiles the far points' cube (volumes add up, every
 // face shared by two tetrahedra but the cube's own), holds every mesh triangle as a face, and
@@ -756,4 +789,19 @@ TEST(RubMesherDegenerate, MeshCorrectlyOrThrowNeverHang) {
               << " vertices, " << mesh.triangles.size() << " triangles, min angle " << s.analysis.min_angle_deg
               << ", " << iso.seconds << " s\n";
   }
+}
+
+// The sample estimate that sizes the blocks and the memory guard: a fixed value per skin (it
+// must not change with the thread count or the order spheres are tested in), near the samples
+// the mesher places.
+TEST(RubMesherEstimate, LysozymeEstimateIsFixedAndNearThePlacedSamples) {
+  const Atoms atoms = load_molecule("2lzt.pqr");
+  const SkinModel skin(atoms.centers, atoms.radii, SkinParameters{1.4, 0.5});
+  const double estimate = estimate_samples(skin, 0.15);
+  EXPECT_NEAR(estimate, 32986.7, 0.1);
+  EXPECT_DOUBLE_EQ(estimate_samples(skin, 0.3), estimate / 4) << "area over gamma squared";
+  RubParameters rp;
+  rp.retain_triangulation = false;
+  const auto placed = static_cast<double>(rub_mesh(skin, compute_topology(skin), rp).mesh.vertices.size());
+  EXPECT_NEAR(estimate / placed, 1.0, 0.15) << placed << " samples placed";
 }

@@ -18,6 +18,9 @@
 #include <cstdint>
 
 #include <CGAL/spatial_sort.h>
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
 #include <tsl/robin_set.h>
 
 #include "rub_state.hpp"
@@ -46,20 +49,25 @@ std::vector<Point> scaffold_candidates(const SkinModel& skin, double clearance, 
   }
   HashGrid balls(std::max(2.0 * r_max, 1e-3));
   for (std::size_t i = 0; i < n; ++i) balls.insert(static_cast<int>(i), c[i]);
+  std::vector<char> deep(n, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      double depth = r[i], r_near = r[i];
+      balls.visit(c[i], r[i] + r_max, [&](int j) {
+        const double d = (c[j] - c[i]).norm();
+        if (d < r[i] + r[j]) {
+          depth = std::max(depth, r[j] - d);
+          r_near = std::max(r_near, r[j]);
+        }
+        return false;
+      });
+      deep[i] = depth > 1.1 * clearance * r_near;
+    }
+  });
   std::vector<Point> out;
   out.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    double depth = r[i], r_near = r[i];
-    balls.visit(c[i], r[i] + r_max, [&](int j) {
-      const double d = (c[j] - c[i]).norm();
-      if (d < r[i] + r[j]) {
-        depth = std::max(depth, r[j] - d);
-        r_near = std::max(r_near, r[j]);
-      }
-      return false;
-    });
-    if (depth > 1.1 * clearance * r_near) out.push_back(point(c[i]));
-  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (deep[i]) out.push_back(point(c[i]));
   // Solvent side: lattice points (spacing r_max) between 0.7 and 1.7 r_max outside every skin
   // ball. The body lies in the union of the unshrunk balls (a convex combination's power
   // distance is the combination of the balls'), so these keep 0.7 r_max from the skin. On
@@ -67,37 +75,51 @@ std::vector<Point> scaffold_candidates(const SkinModel& skin, double clearance, 
   const double step = r_max, near = 0.7 * r_max, far = near + r_max;
   const auto box = skin.bounding_box();
   const Vec3 lo = box[0] - Vec3::Constant(far);
-  // Only the lattice points within far of some ball can be in the band: they are enumerated
-  // around each ball (not over the whole box, which for two atoms 1e6 A apart holds 1e12 of
-  // them), each once, then put in the order of the box scan (i, j, k) for a deterministic result.
+  // Only the lattice points within far of some ball can be in the band, and those lie in the
+  // bricks (kBrick^3 lattice points) that the balls' reach boxes touch: the bricks are listed
+  // around each ball (not over the whole box, which for two atoms 1e6 A apart holds 1e12
+  // points), each once, and their points tested in parallel (a point of a brick beyond every
+  // reach box is farther than far from the skin balls and fails the test); the points kept are
+  // put in the order of the box scan (i, j, k) for a deterministic result.
   using Index = std::array<std::int64_t, 3>;
   struct IndexHash {
     std::size_t operator()(const Index& x) const noexcept {
       return static_cast<std::size_t>(mix64(static_cast<std::uint64_t>(x[0]) ^ mix64(static_cast<std::uint64_t>(x[1]) ^ mix64(static_cast<std::uint64_t>(x[2])))));
     }
   };
-  tsl::robin_set<Index, IndexHash> seen;
-  std::vector<Index> kept;
+  constexpr std::int64_t kBrick = 4;
+  tsl::robin_set<Index, IndexHash> touched;
   for (std::size_t b = 0; b < n; ++b) {
     const double reach = skin.ball_radius(b) + far;
     Index first{}, last{};
     for (int a = 0; a < 3; ++a) {
-      first[a] = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil((c[b][a] - reach - lo[a]) / step)));
-      last[a] = static_cast<std::int64_t>(std::floor((c[b][a] + reach - lo[a]) / step));
+      first[a] = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil((c[b][a] - reach - lo[a]) / step))) / kBrick;
+      last[a] = static_cast<std::int64_t>(std::floor((c[b][a] + reach - lo[a]) / step)) / kBrick;
     }
     for (std::int64_t i = first[0]; i <= last[0]; ++i)
       for (std::int64_t j = first[1]; j <= last[1]; ++j)
-        for (std::int64_t k = first[2]; k <= last[2]; ++k) {
-          if (!seen.insert(Index{i, j, k}).second) continue;
-          const Vec3 q = lo + step * Vec3(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
-          double gap = HUGE_VAL;  // distance outside the nearest skin ball
-          balls.visit(q, far + std::sqrt(2.0) * r_max, [&](int d) {
-            gap = std::min(gap, (c[d] - q).norm() - skin.ball_radius(d));
-            return gap < near;  // inside the band's inner edge: rejected, stop looking
-          });
-          if (gap >= near && gap <= far) kept.push_back({i, j, k});
-        }
+        for (std::int64_t k = first[2]; k <= last[2]; ++k) touched.insert(Index{i, j, k});
   }
+  const std::vector<Index> bricks(touched.begin(), touched.end());
+  touched = {};
+  tbb::combinable<std::vector<Index>> kept_by_thread;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, bricks.size(), 64), [&](const tbb::blocked_range<std::size_t>& range) {
+    std::vector<Index>& mine = kept_by_thread.local();
+    for (std::size_t t = range.begin(); t != range.end(); ++t)
+      for (std::int64_t i = bricks[t][0] * kBrick; i < (bricks[t][0] + 1) * kBrick; ++i)
+        for (std::int64_t j = bricks[t][1] * kBrick; j < (bricks[t][1] + 1) * kBrick; ++j)
+          for (std::int64_t k = bricks[t][2] * kBrick; k < (bricks[t][2] + 1) * kBrick; ++k) {
+            const Vec3 q = lo + step * Vec3(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
+            double gap = HUGE_VAL;  // distance outside the nearest skin ball
+            balls.visit(q, far + std::sqrt(2.0) * r_max, [&](int d) {
+              gap = std::min(gap, (c[d] - q).norm() - skin.ball_radius(d));
+              return gap < near;  // inside the band's inner edge: rejected, stop looking
+            });
+            if (gap >= near && gap <= far) mine.push_back({i, j, k});
+          }
+  });
+  std::vector<Index> kept;
+  kept_by_thread.combine_each([&](const std::vector<Index>& v) { kept.insert(kept.end(), v.begin(), v.end()); });
   std::sort(kept.begin(), kept.end());
   for (const auto& [i, j, k] : kept)
     out.push_back(point(lo + step * Vec3(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k))));
