@@ -54,7 +54,7 @@ double estimate_min_tets(const surface::SkinModel& model, const volume::VolumePa
 void check_run_size(const surface::SkinModel& model, const surface::RubParameters& rub,
                     const volume::VolumeParameters* volume, bool force) {
   if (force) return;
-  const double samples = surface::estimate_samples(model, rub.gamma);
+  const double samples = surface::estimate_samples(model, rub);
   const bool blocks = surface::meshes_in_blocks(model, rub, samples);
   const double bound = blocks ? kMaxSurfaceSamplesInBlocks : kMaxSurfaceSamples;
   if (samples > bound)

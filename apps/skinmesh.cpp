@@ -491,6 +491,8 @@ skinmesh::surface::SurfaceMesh mesh_skin(const SurfaceOptions& options, const sk
     };
   }
   hooks.check_model = [&](const skinmesh::surface::SkinModel& model) {
+    // Worked out once, for the size check and the mesher's choice of blocks.
+    params.estimated_samples = skinmesh::surface::estimate_samples(model, params.gamma);
     skinmesh::apps::check_run_size(model, params, nullptr, options.force);
     // params is the object mesh_molecule_surface meshes with: the bound applies to this run
     // (at least 1, since 0 would mean no bound).

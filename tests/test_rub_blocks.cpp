@@ -206,6 +206,21 @@ TEST(RubBlocks, RetainedTriangulationMeansOneBlock) {
   EXPECT_FALSE(r.delaunay.tetrahedra.empty());
 }
 
+// The blocks are chosen from the sample estimate the caller gives when it gives one: 2lzt's own
+// (33,000) is one triangulation, a million-sample estimate cuts it.
+TEST(RubBlocks, GivenSampleEstimateChoosesTheBlocks) {
+  const Atoms atoms = load_molecule("2lzt.pqr");
+  const SkinModel skin(atoms.centers, atoms.radii, default_skin());
+  const SkinTopology topo = compute_topology(skin);
+  RubParameters rp;
+  rp.retain_triangulation = false;
+  EXPECT_EQ(rub_mesh(skin, topo, rp).stats.blocks, 1u);
+  rp.estimated_samples = 1e6;
+  EXPECT_GT(rub_mesh(skin, topo, rp).stats.blocks, 1u);
+  rp.estimated_samples = estimate_samples(skin, rp.gamma);
+  EXPECT_EQ(rub_mesh(skin, topo, rp).stats.blocks, 1u);
+}
+
 // The seeds of the blocks: points on the skin, each on the shell it names, every shell reached.
 TEST(RubBlocks, ShellPointsLieOnTheirShells) {
   const Atoms atoms = load_molecule("2lzt.pqr");

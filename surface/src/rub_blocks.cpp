@@ -610,7 +610,7 @@ BlockLayout choose_blocks(const SkinModel& skin, const SkinTopology& topology, c
       for (double x = box[0][a] + params.block_width; x < box[1][a]; x += params.block_width) layout.cuts[a].push_back(x);
     return layout;
   }
-  const double estimate = estimate_samples(skin, params.gamma);
+  const double estimate = estimate_samples(skin, params);
   if (!meshes_in_blocks(skin, params, estimate)) return layout;
   // Blocks of about kBlockSamples estimated samples: as many along each axis cut as its share
   // of the extent gives, cut at quantiles of the probes (which follow the skin's area) along it,

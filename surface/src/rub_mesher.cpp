@@ -342,7 +342,7 @@ RubResult mesh_or_fall_back(const SkinModel& skin, const SkinTopology& topology,
   // One triangulation; after blocks whose result would not be the closed mesh the theory
   // promises, the whole skin again, where it fits.
   if (!failure.empty() && params.max_fallback_samples > 0) {
-    const double samples = estimate_samples(skin, params.gamma);
+    const double samples = estimate_samples(skin, params);
     if (samples > params.max_fallback_samples)
       throw std::runtime_error("RUB mesher: meshing in " + std::to_string(layout.size()) + " blocks " + failure +
                                "; one triangulation of the whole skin (about " + std::to_string(std::lround(samples)) +

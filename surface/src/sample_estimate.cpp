@@ -69,4 +69,8 @@ double estimate_samples(const SkinModel& skin, double gamma) {
   return samples;
 }
 
+double estimate_samples(const SkinModel& skin, const RubParameters& params) {
+  return params.estimated_samples > 0 ? params.estimated_samples : estimate_samples(skin, params.gamma);
+}
+
 }  // namespace skinmesh::surface

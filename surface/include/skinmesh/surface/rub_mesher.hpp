@@ -56,6 +56,9 @@ struct RubParameters {
   // (estimate_samples) that is an error instead, since one triangulation would not fit in memory.
   // 0: no bound.
   double max_fallback_samples = 0;
+  // estimate_samples(skin, gamma) for the skin and gamma meshed, when the caller has worked it
+  // out already (a size check); 0: the mesher works it out where it needs it.
+  double estimated_samples = 0;
   // Upper bound on sample insertions; 0 derives one from the skin's area and gamma.
   std::size_t max_insertions = 0;
   // Called now and then with (samples so far, parts done, parts in all), parts being the shells,
@@ -120,6 +123,8 @@ struct RubResult {
 // patch areas before meshing (2lzt: 32,987 estimated, 30,075 placed; the 1oel assembly: 1.44
 // million, about 1.9 million).
 double estimate_samples(const SkinModel& skin, double gamma);
+// RubParameters::estimated_samples when set, else estimate_samples(skin, params.gamma).
+double estimate_samples(const SkinModel& skin, const RubParameters& params);
 
 // The least RubParameters::block_width the skin allows (Angstrom): twice how far a slab's
 // second-phase block may place samples past it, plus the skin's largest local length scale.
