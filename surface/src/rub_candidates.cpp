@@ -163,31 +163,11 @@ void extract_candidate_triangles(State& st, DT::Vertex_handle v) {
 }
 
 void extract_all_candidate_triangles(State& st) {
-  const Samples& s = st.samples;
-  const double eps = st.params.epsilon;
-  // As in the star scan: a candidate's edges are shorter than twice its circumradius, below
-  // 2 epsilon/(1-epsilon) rho_abc (1% slack against rounding).
-  const double factor = 2.02 * eps / (1.0 - eps);
-  std::vector<std::pair<TriKey, bool>> found;
+  std::vector<std::pair<TriKey, bool>> found;  // sorted below: the cells' order does not matter
   for (auto c = st.dt.finite_cells_begin(); c != st.dt.finite_cells_end(); ++c) {
     for (int i = 0; i < 4; ++i) {
-      const DT::Cell_handle n = c->neighbor(i);
-      // Each facet once, from the lower of its two cells (either gives the same result bit for
-      // bit; the set is sorted below). A facet of an infinite cell is never restricted.
-      if (st.dt.is_infinite(n) || n < DT::Cell_handle(c)) continue;
-      int id[3], k = 0;
-      for (int j = 0; j < 4 && k >= 0; ++j) {
-        if (j == i) continue;
-        const int info = c->vertex(j)->info();
-        if (is_sample(info)) id[k++] = info;
-        else k = -1;
-      }
-      if (k != 3) continue;
-      const double reach = factor * std::min({s.rho[id[0]], s.rho[id[1]], s.rho[id[2]]});
-      const double reach2 = reach * reach;
-      if ((s.pos[id[0]] - s.pos[id[1]]).squaredNorm() >= reach2 || (s.pos[id[1]] - s.pos[id[2]]).squaredNorm() >= reach2 ||
-          (s.pos[id[0]] - s.pos[id[2]]).squaredNorm() >= reach2)
-        continue;
+      std::array<int, 3> id;
+      if (!small_sample_facet(st, c, i, id)) continue;
       const DT::Facet f(c, i);
       Candidate cand;
       if (!is_candidate_facet(st, f, cand)) continue;

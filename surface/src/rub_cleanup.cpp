@@ -36,38 +36,23 @@ int far_index(const State& st, DT::Vertex_handle v) {
 std::vector<std::pair<TriKey, bool>> restricted_delaunay_triangles(const State& st,
                                                                    std::vector<std::array<int, 4>>* tetrahedra,
                                                                    const std::function<bool(int, int, int)>& keep) {
-  const Samples& s = st.samples;
-  const int n_samples = static_cast<int>(s.pos.size());
+  const int n_samples = static_cast<int>(st.samples.pos.size());
   const double eps = st.params.epsilon;
-  // A triangle with an edge of 2 epsilon/(1-epsilon) rho_abc or longer fails the circumradius
-  // bound: most sample facets are rejected from their vertices alone (1 % slack against
-  // rounding). Candidates are small, so they pass this filter too.
-  const double edge_factor = 2.02 * eps / (1.0 - eps);
   std::vector<std::pair<TriKey, bool>> out;
-  // Each facet once, from the cell at the lower address: a comparison of handles, no visit to
-  // the neighbour (the scan touches every cell of the triangulation).
   for (auto c = st.dt.finite_cells_begin(); c != st.dt.finite_cells_end(); ++c) {
-    int info[4];
-    for (int k = 0; k < 4; ++k) info[k] = c->vertex(k)->info();
     if (tetrahedra) {
       std::array<int, 4> t;  // samples first, then scaffold point k as n_samples + k, then the corners
       for (int k = 0; k < 4; ++k) {
-        t[k] = is_sample(info[k])     ? info[k]
-               : is_scaffold(info[k]) ? n_samples + scaffold_index(info[k])
-                                      : far_index(st, c->vertex(k));
+        const int info = c->vertex(k)->info();
+        t[k] = is_sample(info) ? info : is_scaffold(info) ? n_samples + scaffold_index(info) : far_index(st, c->vertex(k));
       }
       tetrahedra->push_back(t);  // CGAL's cells are positively oriented
     }
     for (int i = 0; i < 4; ++i) {
-      const int a = info[(i + 1) & 3], b = info[(i + 2) & 3], d = info[(i + 3) & 3];
-      if (!is_sample(a) || !is_sample(b) || !is_sample(d)) continue;  // not on the skin
-      const DT::Cell_handle n = c->neighbor(i);
-      if (!st.dt.is_infinite(n) && &*n < &*c) continue;
-      const double bound = edge_factor * std::min({s.rho[a], s.rho[b], s.rho[d]});
-      const double b2 = bound * bound;
-      if ((s.pos[a] - s.pos[b]).squaredNorm() >= b2 || (s.pos[b] - s.pos[d]).squaredNorm() >= b2 ||
-          (s.pos[a] - s.pos[d]).squaredNorm() >= b2)
-        continue;
+      // Candidates are small, so they pass the filter too.
+      std::array<int, 3> id;
+      if (!small_sample_facet(st, c, i, id)) continue;
+      const int a = id[0], b = id[1], d = id[2];
       if (keep && !keep(a, b, d)) continue;
       const DT::Facet f(c, i);
       const bool marked = facet_marked(f);

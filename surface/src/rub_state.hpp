@@ -2,6 +2,7 @@
 // candidate surface triangles S_i and the front queue Q, as in the paper's Section 3.2.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -329,6 +330,26 @@ inline void mark_facet(const DT::Facet& f, bool on) {
   unsigned char& b = n->info().bits;
   a = on ? (a | bi) : (a & ~bi);
   b = on ? (b | bj) : (b & ~bj);
+}
+
+// The restricted Delaunay tests' first filter, for facet i of finite cell c: its three vertices
+// are samples (their ids in id), it is taken from the lower of its two cells (each facet once;
+// either cell gives the same test bit for bit), and no edge reaches 2 epsilon/(1-epsilon)
+// rho_abc, which a triangle within the circumradius bound of Lemma 2.1 cannot have (1% slack
+// against rounding): most facets are rejected from their vertices alone.
+inline bool small_sample_facet(const State& st, DT::Cell_handle c, int i, std::array<int, 3>& id) {
+  for (int k = 0; k < 3; ++k) {
+    id[k] = c->vertex((i + 1 + k) & 3)->info();
+    if (!is_sample(id[k])) return false;
+  }
+  const DT::Cell_handle n = c->neighbor(i);
+  if (!st.dt.is_infinite(n) && &*n < &*c) return false;
+  const Samples& s = st.samples;
+  const double eps = st.params.epsilon;
+  const double bound = 2.02 * eps / (1.0 - eps) * std::min({s.rho[id[0]], s.rho[id[1]], s.rho[id[2]]});
+  const double b2 = bound * bound;
+  return (s.pos[id[0]] - s.pos[id[1]]).squaredNorm() < b2 && (s.pos[id[1]] - s.pos[id[2]]).squaredNorm() < b2 &&
+         (s.pos[id[0]] - s.pos[id[2]]).squaredNorm() < b2;
 }
 
 // Operations of the algorithm, one source file each.
